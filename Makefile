@@ -1,0 +1,110 @@
+# doa-slam: the two set-up commands are `make demo` and `make test`; the rest are helpers.
+# CI=true turns warnings into errors.
+SHELL := /bin/bash
+.DEFAULT_GOAL := help
+JOBS ?= $(shell nproc)
+WERROR := $(if $(filter true 1 yes,$(CI)),ON,OFF)
+STAGE := ./toolchain/stage
+FUZZ_SECONDS ?= 20
+
+.PHONY: help deps demo test test-native test-aarch64 test-fuzz test-board test-asan test-tsan \
+        test-sanitizers build build-aarch64 bench fuzz format format-check tidy package train clean
+
+help:
+	@echo "make demo          install deps, build, run the demo (simulated corridor + office, ATE table)"
+	@echo "make test          install deps, build native + aarch64, run every test (native, qemu, fuzz smoke, board)"
+	@echo "make bench         run the benchmarks (native release build)"
+	@echo "make test-asan     tests under AddressSanitizer + UBSan;  make test-tsan: under ThreadSanitizer"
+	@echo "make fuzz          run every fuzzer longer (FUZZ_SECONDS=$(FUZZ_SECONDS) each by default x10)"
+	@echo "make format        clang-format the tree;  make format-check: fail on unformatted files"
+	@echo "make tidy          clang-tidy over the native build"
+	@echo "make package       .deb for arm64 (cross) and amd64 under build/packages"
+	@echo "make train         retrain the DOA agent with PPO and export nn/models/"
+
+deps:
+	@$(STAGE) deps ./toolchain/install-deps
+
+# --- builds -----------------------------------------------------------------------------------
+configure-%:
+	@cmake --preset $* -DDOA_WERROR=$(WERROR) > build-$*.configure.log 2>&1 || \
+	  { cat build-$*.configure.log; rm -f build-$*.configure.log; exit 1; }; rm -f build-$*.configure.log
+
+build-%: configure-%
+	@cmake --build --preset $* -j $(JOBS)
+
+build: deps
+	@$(STAGE) build-release $(MAKE) --no-print-directory build-release
+
+build-aarch64: deps
+	@$(STAGE) build-aarch64 $(MAKE) --no-print-directory build-aarch64
+
+# --- the two set-up commands ------------------------------------------------------------------
+demo: build
+	@$(STAGE) demo ./tools/demo/run-demo build/release
+
+test: deps
+	@$(STAGE) format-check $(MAKE) --no-print-directory format-check
+	@$(STAGE) build-release $(MAKE) --no-print-directory build-release
+	@$(STAGE) test-native $(MAKE) --no-print-directory test-native
+	@$(STAGE) build-aarch64 $(MAKE) --no-print-directory build-aarch64
+	@$(STAGE) test-aarch64 $(MAKE) --no-print-directory test-aarch64
+	@$(STAGE) test-fuzz $(MAKE) --no-print-directory test-fuzz
+	@if [ -x tests/board/run-board-test ]; then \
+	  $(STAGE) test-board $(MAKE) --no-print-directory test-board; fi
+	@./toolchain/test-summary build/release build/aarch64
+
+test-native:
+	@rm -rf build/release/test-results
+	@ctest --preset release
+	@./toolchain/test-summary build/release
+
+test-aarch64:
+	@rm -rf build/aarch64/test-results
+	@ctest --preset aarch64
+	@./toolchain/test-summary build/aarch64
+
+build-fuzz: configure-fuzz
+	@cmake --build --preset fuzz -j $(JOBS) --target fuzzers
+
+# Each fuzzer runs for a bounded time on its seed corpus; any crash, hang or sanitizer report fails.
+test-fuzz: build-fuzz
+	@./toolchain/run-fuzzers build/fuzz $(FUZZ_SECONDS)
+
+fuzz: build-fuzz
+	@./toolchain/run-fuzzers build/fuzz $$(( $(FUZZ_SECONDS) * 10 ))
+
+test-board: build-aarch64 build-release
+	@./tests/board/run-board-test
+
+test-asan: deps build-asan
+	@ctest --preset asan
+
+test-tsan: deps build-tsan
+	@ctest --preset tsan
+
+test-sanitizers: test-asan test-tsan
+
+bench: build
+	@./toolchain/run-benchmarks build/release
+
+# --- housekeeping -----------------------------------------------------------------------------
+SOURCES = $(shell git ls-files '*.h' '*.cc' '*.cpp' '*.hpp')
+
+format:
+	@clang-format -i $(SOURCES)
+
+format-check:
+	@clang-format --dry-run -Werror $(SOURCES)
+
+tidy: build-release
+	@run-clang-tidy -quiet -p build/release $(filter %.cc,$(SOURCES)) > build/tidy.log 2>&1; \
+	  status=$$?; grep -E 'warning:|error:' build/tidy.log | sort -u | head -50; exit $$status
+
+package: deps
+	@./toolchain/make-packages
+
+train: build
+	@./nn/train/reproduce-shipped-weights build/release
+
+clean:
+	@rm -rf build

@@ -1,0 +1,32 @@
+# Third-party packages, all from Debian (toolchain/install-deps installs them, for both arches).
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(ZLIB REQUIRED)
+pkg_check_modules(LIBSERIALPORT REQUIRED IMPORTED_TARGET libserialport)
+pkg_check_modules(TOMLPLUSPLUS REQUIRED IMPORTED_TARGET tomlplusplus)
+
+if(DOA_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(DOA_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# libtorch (Debian libtorch-dev, CPU) only for the trainer and the golden generator; never in
+# the daemon. Not available for the cross build.
+set(DOA_HAVE_TORCH OFF)
+if(DOA_BUILD_TRAINER AND NOT CMAKE_CROSSCOMPILING)
+  find_package(Torch QUIET)
+  if(Torch_FOUND)
+    set(DOA_HAVE_TORCH ON)
+  else()
+    message(STATUS "libtorch not found: trainer and golden generator are not built")
+  endif()
+endif()
+
+# Where the shared inputs are, for tests and benchmarks that skip without them.
+add_compile_definitions(DOA_SHARED_DIR="${DOA_SHARED_DIR}"
+                        DOA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
