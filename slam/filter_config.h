@@ -1,0 +1,86 @@
+// Every number the particle filter uses, with slam_gmapping's defaults (GMAPPING-FACTS.md), and
+// the free function that checks them. The seed is not part of the configuration: it is given to
+// the filter's constructor so one configuration can be run with many seeds.
+#pragma once
+
+#include <cstdint>
+
+#include "common/pose2d.h"
+#include "common/result.h"
+
+namespace doa::slam {
+
+// How the fused cloud p_c is formed from p_u and p_z (paper Section III).
+enum class FusionMode : std::uint8_t {
+  // Eq. (12)'s solution: every p_z pose is translated by a·(g_u − g_z).
+  kCentroidShift,
+  // The covariance-weighted form: Σ_c⁻¹ = (1−a)Σ_z⁻¹ + aΣ_u⁻¹,
+  // g_c = Σ_c((1−a)Σ_z⁻¹g_z + aΣ_u⁻¹g_u); every p_z pose is translated by g_c − g_z.
+  kCovarianceWeighted,
+};
+
+struct MotionNoise {
+  double srr = 0.1;  // translation noise from translation
+  double srt = 0.2;  // rotation noise from translation
+  double str = 0.1;  // translation noise from rotation
+  double stt = 0.2;  // rotation noise from rotation
+};
+
+struct MatcherConfig {
+  double sigma = 0.05;         // score: exp(−d²/sigma) per beam
+  int kernel_size = 1;         // (2k+1)² cell search around each endpoint
+  double lstep_m = 0.05;       // initial linear hill-climbing step
+  double astep_rad = 0.05;     // initial angular hill-climbing step
+  int iterations = 5;          // step halvings before the search may stop
+  double lsigma = 0.075;       // likelihood: −d²/lsigma per matched beam
+  int lskip = 0;               // GMapping's lskip: use every (lskip+1)-th beam
+  double minimum_score = 0.0;  // a match not above this keeps the motion-model pose
+  int beam_step = 1;           // our decimation on top of lskip (1 = every beam)
+  double free_cell_ratio = 1.4142135623730951;  // free-check distance back along the beam, cells
+  // Numerical Hessian of the matching cost at the match (for the `hessian` degeneracy rule);
+  // costs 18 extra score evaluations per particle, so off unless a source needs it.
+  bool compute_hessian = false;
+  double hessian_step_m = 0.05;
+  double hessian_step_rad = 0.01;
+};
+
+struct FilterConfig {
+  int particles = 30;
+  double delta_m = 0.05;  // cell size
+  // Maximum range used at all (≤ 0: the scan's max_range_m − 0.01 as slam_gmapping does) and
+  // the maximum range used for map building and matching (≤ 0: equal to max_range_m).
+  double max_range_m = 0.0;
+  double max_urange_m = 0.0;
+  // A no-return beam (kNoReturnRange) clears free space up to max_urange when true (GMapping's
+  // "readings at max range register only free space"); ignored when false.
+  bool no_return_clears = true;
+  // Decimation of the beams traced into the map (1 = every beam). Hits are always registered
+  // for every traced beam.
+  int register_beam_step = 1;
+
+  double linear_update_m = 1.0;
+  double angular_update_rad = 0.5;
+  double temporal_update_s = -1.0;  // ≤ 0: off (slam_gmapping default)
+  double resample_threshold = 0.5;  // resample when Neff < threshold · N
+  double ogain = 3.0;               // weight normalisation gain 1/(ogain · N)
+
+  MotionNoise motion;
+  MatcherConfig matcher;
+  Pose2D laser_mount;  // laser pose in the robot (odometry) frame
+
+  FusionMode fusion = FusionMode::kCentroidShift;
+  // Regularisation added to both sample covariances in kCovarianceWeighted, m² (particles can
+  // collapse onto one pose after resampling, which would make Σ singular).
+  double fusion_covariance_floor_m2 = 1e-4;
+
+  // Per-particle scan matching on a fixed pool of this many extra threads (0 = on the caller's
+  // thread). Results are bit-identical for any value.
+  int worker_threads = 0;
+  // Keep the per-reading history needed for BestTrajectory(). The daemon may switch it off.
+  bool keep_trajectory = true;
+};
+
+// Checks ranges; the error names the offending field, e.g. "matcher.sigma must be > 0 (got -1)".
+Status ValidateFilterConfig(const FilterConfig& config);
+
+}  // namespace doa::slam
