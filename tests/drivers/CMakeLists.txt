@@ -1,0 +1,8 @@
+# Sensor driver tests: pure protocol tests first; the I/O tests (pty, pipes, replay, SocketCAN)
+# and the doa-inspect checks follow.
+doa_test(NAME m10p_protocol_test
+  SOURCES m10p_packet_test.cc m10p_geometry_test.cc
+  DEPS doa::m10p)
+doa_test(NAME can_odom_protocol_test
+  SOURCES agilex_frames_test.cc candump_log_test.cc
+  DEPS doa::can_odom)
