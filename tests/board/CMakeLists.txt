@@ -3,3 +3,4 @@
 doa_executable(NAME doa-board-can-probe SOURCES probes/can_probe.cc)
 doa_executable(NAME doa-board-serial-probe SOURCES probes/serial_probe.cc
                DEPS PkgConfig::LIBSERIALPORT ZLIB::ZLIB)
+doa_executable(NAME doa-board-can-player SOURCES player/can_player.cc DEPS doa::can_odom)

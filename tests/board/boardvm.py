@@ -149,22 +149,30 @@ class Board:
         return False
 
     # --- console --------------------------------------------------------------------------------
-    def expect(self, what, deadline):
-        """Waits for the guest line 'DOA-BOARD <what> ...'; returns its fields."""
+    def next_event(self, deadline):
+        """The next guest line as (what, fields); None once the board has powered off."""
         while True:
             remaining = deadline - time.monotonic()
             if remaining <= 0:
-                raise BoardError(f"timed out waiting for guest line '{MARK}{what}'")
+                raise BoardError(f"timed out waiting for the board (console: {self.console_log_path})")
             try:
                 line = self._lines.get(timeout=remaining)
             except queue.Empty:
                 continue
             if line is None:
+                self._lines.put(None)  # later calls see the power-off too
+                return None
+            return parse_fields(line)
+
+    def expect(self, what, deadline):
+        """Waits for the guest line 'DOA-BOARD <what> ...'; returns its fields."""
+        while True:
+            event = self.next_event(deadline)
+            if event is None:
                 raise BoardError(f"board powered off before '{MARK}{what}' "
                                  f"(console: {self.console_log_path})")
-            name, fields = parse_fields(line)
-            if name == what:
-                return fields
+            if event[0] == what:
+                return event[1]
 
     def send_console(self, text):
         self.proc.stdin.write(text.encode())

@@ -1,0 +1,411 @@
+#!/usr/bin/env python3
+"""Hardware-in-the-loop replay on the emulated Cortex-A72 board (issue 9).
+
+One boot of qemu-system-aarch64 -M virt -cpu cortex-a72 -smp 4 runs, in order:
+  probe   doa-board-can-probe (vcan0, kernel filters + SO_TIMESTAMPNS) and doa-board-serial-probe
+          (libserialport on /dev/ttyUSB0 at 500000 8N1; the host sends seeded random bytes at the
+          500000-baud wire rate and checks count and CRC-32);
+  gtest   the cross-built SocketCAN unit tests, which skip natively (no AF_CAN on this machine);
+  hil     doa-slamd with its shipped config (only the port and CAN interface names changed) reads
+          the replay's M10P bytes, which the host feeds through the emulated FTDI adapter paced by
+          m10p.index, and its 0x311/0x221 frames, which doa-board-can-player writes onto vcan0 at
+          their timestamps; both start on one "go" so they share the replay's time origin.
+The daemon's trajectory is then compared with doa-offline's run of the same replay on the host.
+"""
+
+import argparse
+import os
+import random
+import re
+import shutil
+import subprocess
+import sys
+import time
+import zlib
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import boardvm  # noqa: E402
+import trajectory_compare  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.abspath(os.path.join(HERE, "..", ".."))
+WIRE_BYTES_PER_S = 50000.0  # 500000 baud, 8N1: 10 bits per byte
+
+
+class Failure(Exception):
+    pass
+
+
+def log(message):
+    print(f"board: {message}", flush=True)
+
+
+def run(cmd, deadline, what, cwd=None):
+    remaining = deadline - time.monotonic()
+    if remaining <= 5:
+        raise Failure(f"{what}: no time left in the stage budget")
+    try:
+        result = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=remaining)
+    except subprocess.TimeoutExpired as error:
+        raise Failure(f"{what}: timed out ({' '.join(cmd)})") from error
+    if result.returncode != 0:
+        tail = "\n".join((result.stdout + result.stderr).strip().splitlines()[-15:])
+        raise Failure(f"{what} failed (exit {result.returncode}): {' '.join(cmd)}\n{tail}")
+    return result.stdout
+
+
+# --- replay folder --------------------------------------------------------------------------------
+def read_index(path):
+    """m10p.index -> [(offset_bytes, stamp_ns)] (docs/replay-format.md)."""
+    packets = []
+    with open(path, encoding="utf-8") as handle:
+        for number, line in enumerate(handle, 1):
+            line = line.strip()
+            if not line or line.startswith("#"):
+                continue
+            fields = line.split()
+            if len(fields) != 2:
+                raise Failure(f"{path}:{number}: expected 'offset_bytes stamp_ns'")
+            packets.append((int(fields[0]), int(fields[1])))
+    if not packets:
+        raise Failure(f"{path}: no packets")
+    return packets
+
+
+def first_candump_ns(path):
+    with open(path, encoding="utf-8") as handle:
+        for line in handle:
+            match = re.match(r"\s*\((\d+)\.(\d{6})\)", line)
+            if match:
+                return int(match.group(1)) * 1_000_000_000 + int(match.group(2)) * 1000
+    raise Failure(f"{path}: no frames")
+
+
+def lidar_schedule(data, packets, origin_ns, chunk=64):
+    """(offset_s, bytes) chunks: each packet goes out at the wire rate so that its LAST byte
+    leaves at its index stamp (the index stamps the packet's last byte, as a reader would)."""
+    ends = [offset for offset, _ in packets[1:]] + [len(data)]
+    for (offset, stamp_ns), end in zip(packets, ends):
+        packet_end_s = (stamp_ns - origin_ns) * 1e-9
+        for start in range(offset, end, chunk):
+            stop = min(start + chunk, end)
+            yield packet_end_s - (end - stop) / WIRE_BYTES_PER_S, data[start:stop]
+
+
+# --- config ---------------------------------------------------------------------------------------
+def board_config(shipped_text, overrides):
+    """The shipped config with `overrides` {(table, key): toml_value} applied line by line; the
+    rest (filter, sync, queues, realtime table) stays exactly as shipped. A key the file leaves
+    at its default is inserted right after its table's header."""
+    table = ""
+    pending = dict(overrides)
+    header_at = {}
+    out = []
+    for line in shipped_text.splitlines():
+        header = re.match(r"\s*\[([^\]]+)\]\s*(#.*)?$", line)
+        if header:
+            table = header.group(1).strip()
+            out.append(line)
+            header_at[table] = len(out)
+            continue
+        key = re.match(r"\s*([A-Za-z0-9_]+)\s*=", line)
+        if key and (table, key.group(1)) in pending:
+            out.append(f"{key.group(1)} = {pending.pop((table, key.group(1)))}")
+            continue
+        out.append(line)
+    missing = [f"[{t}]" for (t, _) in pending if t not in header_at]
+    if missing:
+        raise Failure(f"shipped config has no table {', '.join(sorted(set(missing)))}")
+    for (t, k), v in sorted(pending.items(), key=lambda item: -header_at[item[0][0]]):
+        out.insert(header_at[t], f"{k} = {v}")
+    return "\n".join(out) + "\n"
+
+
+def config_value(text, table, key, default):
+    current = ""
+    for line in text.splitlines():
+        header = re.match(r"\s*\[([^\]]+)\]", line)
+        if header:
+            current = header.group(1).strip()
+            continue
+        match = re.match(rf"\s*{key}\s*=\s*(\"[^\"]*\"|[^#\s]+)", line)
+        if match and current == table:
+            return match.group(1).strip('"')
+    return default
+
+
+# --- the run ----------------------------------------------------------------------------------------
+class Run:
+    def __init__(self, args):
+        self.args = args
+        self.work = os.path.abspath(args.work)
+        self.results = {}
+        self.failures = []
+        self.evidence = []
+        self.start = time.monotonic()
+        self.deadline = self.start + args.budget_s
+
+    def fail(self, message):
+        self.failures.append(message)
+        log(f"FAIL {message}")
+
+    def native(self, name):
+        path = os.path.join(self.args.native_build, "bin", name)
+        if not os.access(path, os.X_OK):
+            raise Failure(f"{path} missing: build the release preset first (make build)")
+        return path
+
+    def cross(self, name, folder="bin"):
+        path = os.path.join(self.args.cross_build, folder, name)
+        if not os.access(path, os.X_OK):
+            raise Failure(f"{path} missing: build the aarch64 preset first (make build-aarch64)")
+        return path
+
+    def gtests(self):
+        tests_dir = os.path.join(self.args.cross_build, "tests")
+        names = sorted(n for n in os.listdir(tests_dir) if re.search(self.args.gtest_pattern, n)) \
+            if os.path.isdir(tests_dir) else []
+        if not names:
+            raise Failure(f"no cross-built test matching /{self.args.gtest_pattern}/ in {tests_dir}")
+        return names
+
+    # -- preparation ------------------------------------------------------------------------------
+    def prepare(self):
+        if os.path.isdir(self.work):
+            shutil.rmtree(self.work)
+        os.makedirs(self.work)
+        run([os.path.join(HERE, "build-image"), self.args.cache], self.deadline, "build-image")
+        steps = self.args.steps
+        params = {}
+        bins = []
+        files = []
+        if "probe" in steps:
+            bins += [self.cross("doa-board-can-probe"), self.cross("doa-board-serial-probe")]
+            params["PROBE_SERIAL_BYTES"] = str(self.args.probe_bytes)
+        if "gtest" in steps:
+            names = self.gtests()
+            bins += [os.path.join(self.args.cross_build, "tests", n) for n in names]
+            params["GTESTS"] = " ".join(names)
+        if "hil" in steps:
+            self.prepare_hil(params, bins, files)
+        params_path = os.path.join(self.work, "params")
+        with open(params_path, "w", encoding="utf-8") as handle:
+            handle.writelines(f"{k}='{v}'\n" for k, v in params.items())
+        files.append(f"{params_path}=/opt/doa/params")
+        self.payload = os.path.join(self.work, "payload.cpio")
+        cmd = [os.path.join(HERE, "make-payload"), self.payload, "--run",
+               os.path.join(HERE, "guest", "hil-run")]
+        for b in bins:
+            cmd += ["--bin", b]
+        for f in files:
+            cmd += ["--file", f]
+        run(cmd, self.deadline, "make-payload")
+
+    def prepare_hil(self, params, bins, files):
+        replay = os.path.join(self.work, "replay")
+        log(f"simulating scenario {self.args.scenario}")
+        run([self.native("doa-sim"), "run", "--scenario", self.args.scenario, "--out", replay,
+             "--seed", str(self.args.seed)], self.deadline, "doa-sim run")
+        self.replay = replay
+
+        shipped_path = os.path.join(REPO, "config", "doa-slamd.toml")
+        with open(shipped_path, encoding="utf-8") as handle:
+            shipped = handle.read()
+        config = board_config(shipped, {("lidar", "device"): '"/dev/ttyUSB0"',
+                                        ("lidar", "source"): '"serial"',
+                                        ("odometry", "source"): '"socketcan"',
+                                        ("odometry", "interface"): '"vcan0"'})
+        config_path = os.path.join(self.work, "doa-slamd.toml")
+        with open(config_path, "w", encoding="utf-8") as handle:
+            handle.write(config)
+        self.doa_mode = config_value(config, "slam", "doa", "off")
+        params["HIL"] = "1"
+        params["DAEMON_STATE_DIR"] = config_value(config, "output", "state_dir", "/var/lib/doa-slamd")
+        params["DAEMON_SOCKET"] = config_value(config, "output", "socket_path",
+                                               "/run/doa-slamd/doa-slamd.sock")
+        params["DAEMON_DRAIN_S"] = str(self.args.drain_s)
+        params["DAEMON_EXTRA_ARGS"] = ""
+        bins += [self.cross("doa-slamd"), self.cross("doa-slamctl"), self.cross("doa-board-can-player")]
+        files += [f"{config_path}=/opt/doa/doa-slamd.toml",
+                  f"{os.path.join(replay, 'odom.candump')}=/opt/doa/replay/odom.candump"]
+        if self.doa_mode == "network":
+            weights = config_value(config, "slam", "weights", "")
+            local = os.path.join(REPO, "nn", "models", os.path.basename(weights))
+            if not os.path.isfile(local):
+                raise Failure(f"config uses doa = \"network\" but {local} does not exist")
+            files.append(f"{local}={weights}")
+
+        log(f"native reference: doa-offline on the same replay (doa={self.doa_mode})")
+        offline_out = os.path.join(self.work, "offline")
+        run([self.native("doa-offline"), "--log", replay, "--out", offline_out,
+             "--config", config_path], self.deadline, "doa-offline")
+        self.offline_traj = os.path.join(offline_out, "trajectory.tum")
+
+    # -- the boot ------------------------------------------------------------------------------------
+    def boot(self):
+        guest_deadline = self.deadline - 10  # keep time to compare and report
+        board = boardvm.Board(self.args.cache, self.payload, os.path.join(self.work, "vm"),
+                              smp=self.args.smp, memory_mb=self.args.memory_mb)
+        with board:
+            board.start()
+            log(f"booting qemu-system-aarch64 -M virt -cpu cortex-a72 -smp {self.args.smp}")
+            while True:
+                event = board.next_event(guest_deadline)
+                if event is None:
+                    break
+                what, fields = event
+                if what == "ready" and "serial-probe" in fields["_words"]:
+                    self.feed_probe(board)
+                elif what == "ready" and "can-player" in fields["_words"]:
+                    self.feed_replay(board, fields)
+                elif what in ("boot", "can-probe", "serial-probe", "gtest", "daemon",
+                              "can-player", "can-player-start", "host-fed", "evidence",
+                              "daemon-status", "daemon-log", "done", "warning"):
+                    self.results.setdefault(what, []).append(fields)
+                    log(f"guest: {what} " + " ".join(f"{k}={v}" for k, v in fields.items()
+                                                      if k != "_words") +
+                        (" " + " ".join(fields["_words"]) if fields["_words"] else ""))
+            board.wait_poweroff(guest_deadline)
+            board.extract_results(os.path.join(self.work, "out"))
+
+    def feed_probe(self, board):
+        data = random.Random(self.args.seed).randbytes(self.args.probe_bytes)
+        self.probe_crc = zlib.crc32(data)
+        sent, late = board.feed(boardvm.wire_schedule(data, WIRE_BYTES_PER_S), time.monotonic())
+        log(f"host: serial probe fed {sent} B at {WIRE_BYTES_PER_S:.0f} B/s "
+            f"(crc32 {self.probe_crc:08x}, max late {late * 1e3:.1f} ms)")
+
+    def feed_replay(self, board, fields):
+        with open(os.path.join(self.replay, "m10p.bin"), "rb") as handle:
+            data = handle.read()
+        packets = read_index(os.path.join(self.replay, "m10p.index"))
+        # One origin for both streams, a little before the first sample so that neither starts
+        # before the go line has reached the guest.
+        first_ns = min(packets[0][1], int(fields.get("first_ns", packets[0][1])))
+        origin_ns = first_ns - int(self.args.lead_s * 1e9)
+        board.send_console(f"go {origin_ns}\n")
+        start = time.monotonic()
+        self.feed_start_host = start
+        sent, late = board.feed(lidar_schedule(data, packets, origin_ns), start)
+        board.send_console(f"fed {sent}\n")
+        self.replay_fed = {"bytes": sent, "packets": len(packets), "max_late_ms": late * 1e3,
+                           "duration_s": time.monotonic() - start, "origin_ns": origin_ns}
+        log(f"host: fed {sent} B of m10p.bin ({len(packets)} packets) paced by m10p.index, "
+            f"max late {late * 1e3:.1f} ms, {time.monotonic() - start:.1f} s")
+
+    # -- verdicts ------------------------------------------------------------------------------------
+    def check(self):
+        steps = self.args.steps
+        boot = (self.results.get("boot") or [{}])[0]
+        if boot.get("vcan0") != "up":
+            self.fail(f"vcan0 not up in the guest ({boot})")
+        if boot.get("serial") != "/dev/ttyUSB0" or boot.get("serial_driver") != "ftdi_sio":
+            self.fail(f"emulated FTDI adapter missing ({boot})")
+        if "probe" in steps:
+            can = (self.results.get("can-probe") or [{}])[0]
+            if can.get("result") != "pass":
+                self.fail(f"can-probe: {can}")
+            ser = (self.results.get("serial-probe") or [{}])[0]
+            if ser.get("result") != "pass" or ser.get("crc32") != f"{self.probe_crc:08x}":
+                self.fail(f"serial-probe: {ser} (host crc32 {self.probe_crc:08x})")
+        if "gtest" in steps:
+            ran = {g["name"]: g for g in self.results.get("gtest", [])}
+            for name in self.gtests():
+                g = ran.get(name)
+                if g is None or g.get("exit") != "0" or g.get("failures") != "0":
+                    self.fail(f"gtest {name} on the board: {g}")
+                elif g.get("skipped") not in ("0", None):
+                    self.fail(f"gtest {name} skipped {g['skipped']} case(s) on the board, where "
+                              f"AF_CAN exists (log: {self.work}/out/gtest/{name}.log)")
+        if "hil" in steps:
+            self.check_hil()
+
+    def check_hil(self):
+        player = (self.results.get("can-player") or [{}])[-1]
+        if player.get("result") != "pass":
+            self.fail(f"can-player: {player}")
+        exited = [d for d in self.results.get("daemon", []) if "exited" in d["_words"]]
+        if not exited or exited[0].get("code") != "0":
+            self.fail(f"doa-slamd did not exit cleanly on SIGTERM: {self.results.get('daemon')}")
+        traj = os.path.join(self.work, "out", "daemon", "trajectory.tum")
+        if not os.path.isfile(traj):
+            self.fail(f"doa-slamd wrote no trajectory.tum (guest files in {self.work}/out/daemon)")
+            return
+        start = (self.results.get("can-player-start") or [{}])[0]
+        if "t0_mono_ns" not in start:
+            self.fail("no can-player-start line: cannot map guest time to replay time")
+            return
+        # Guest CLOCK_MONOTONIC -> replay clock: t0_mono_ns is when "go origin_ns" was read.
+        offset_s = (int(start["origin_ns"]) - int(start["t0_mono_ns"])) * 1e-9
+        tested = trajectory_compare.shift(trajectory_compare.read_tum(traj), offset_s)
+        reference = trajectory_compare.read_tum(self.offline_traj)
+        stats = trajectory_compare.compare(tested, reference)
+        stats["board_poses"] = len(tested)
+        stats["offline_poses"] = len(reference)
+        self.comparison = stats
+        if stats["rmse_m"] > self.args.tolerance_m:
+            self.fail(f"board vs native trajectory RMSE {stats['rmse_m']:.3f} m > "
+                      f"{self.args.tolerance_m} m")
+        if stats["compared"] < 0.9 * len(reference):
+            self.fail(f"board trajectory covers {stats['compared']} of {len(reference)} "
+                      f"reference poses (scans dropped on the board?)")
+
+    def summary(self):
+        log("---- summary ----")
+        for line in self.results.get("evidence", []):
+            log("evidence: " + " ".join(f"{k}={v}" for k, v in line.items() if k != "_words") +
+                " " + " ".join(line["_words"]))
+        if hasattr(self, "replay_fed"):
+            log("host feed: " + " ".join(f"{k}={v:.1f}" if isinstance(v, float) else f"{k}={v}"
+                                         for k, v in self.replay_fed.items()))
+        if hasattr(self, "comparison"):
+            c = self.comparison
+            log(f"trajectory board (doa-slamd, serial+SocketCAN, emulated A72) vs native doa-offline: "
+                f"poses board={c['board_poses']} offline={c['offline_poses']} compared={c['compared']} "
+                f"rmse={c['rmse_m']:.4f} m max={c['max_m']:.4f} m final={c['final_m']:.4f} m "
+                f"max_yaw={c['max_yaw_deg']:.2f} deg path={c['reference_length_m']:.1f} m "
+                f"(tolerance rmse <= {self.args.tolerance_m} m)")
+        elapsed = time.monotonic() - self.start
+        verdict = "PASS" if not self.failures else "FAIL"
+        log(f"result={verdict} steps={','.join(self.args.steps)} failures={len(self.failures)} "
+            f"elapsed_s={elapsed:.1f} work={self.work}")
+        return 0 if not self.failures else 1
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--native-build", default=os.path.join(REPO, "build", "release"))
+    parser.add_argument("--cross-build", default=os.path.join(REPO, "build", "aarch64"))
+    parser.add_argument("--cache", default=os.path.join(REPO, "build", "board-cache"))
+    parser.add_argument("--work", default=os.path.join(REPO, "build", "board-hil"))
+    parser.add_argument("--steps", default="probe,gtest,hil",
+                        type=lambda s: [x for x in s.split(",") if x])
+    parser.add_argument("--scenario", default="eval-office")
+    parser.add_argument("--seed", type=int, default=42)
+    parser.add_argument("--gtest-pattern", default="socketcan",
+                        help="regex over cross-built test binaries to run on the board")
+    parser.add_argument("--probe-bytes", type=int, default=100000)
+    parser.add_argument("--tolerance-m", type=float, default=0.05)
+    parser.add_argument("--lead-s", type=float, default=0.5)
+    parser.add_argument("--drain-s", type=float, default=2.0)
+    parser.add_argument("--smp", type=int, default=4)
+    parser.add_argument("--memory-mb", type=int, default=1024)
+    parser.add_argument("--budget-s", type=float, default=280.0,
+                        help="the whole stage's time bound, image build included")
+    args = parser.parse_args()
+    unknown = set(args.steps) - {"probe", "gtest", "hil"}
+    if unknown:
+        parser.error(f"unknown steps {sorted(unknown)}")
+    run_ = Run(args)
+    try:
+        run_.prepare()
+        run_.boot()
+        run_.check()
+    except (Failure, boardvm.BoardError) as error:
+        run_.fail(str(error))
+    return run_.summary()
+
+
+if __name__ == "__main__":
+    sys.exit(main())
