@@ -1,0 +1,57 @@
+// The network in fixed point: int8 weights with one scale per output channel, int32 biases,
+// int16 activations with one scale per tensor (the weights file's activation scales), and the
+// Q31 multipliers that rescale every accumulator (nn/engine/requantize.h).
+//
+// Per layer with input scale s_in, output scale s_out and channel weight scale s_w[o]:
+//   s_w[o]   = max_i |w[o][i]| / 127,      q_w = round(w / s_w[o]) ∈ [-127, 127]
+//   q_b[o]   = round(b[o] / (s_in · s_w[o]))                   (the accumulator's scale)
+//   m[o]     = s_in · s_w[o] / s_out                            (Requantize multiplier)
+// int32 accumulation cannot overflow: |acc| ≤ 2^30 (bias bound, checked) + 256 · 127 · 32767.
+// Quantisation uses only IEEE-exact operations (division, products, frexp, rounding), so the
+// same file quantises to the same integers on every platform.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+
+#include "common/result.h"
+#include "nn/doa_network.h"
+#include "nn/engine/network_weights.h"
+#include "nn/engine/requantize.h"
+
+namespace doa::nn {
+
+template <int kIn, int kOut>
+struct QuantLinear {
+  static constexpr int kInputs = kIn;
+  static constexpr int kOutputs = kOut;
+  alignas(64) std::array<std::int8_t, static_cast<std::size_t>(kIn* kOut)> weight{};  // [out][in]
+  alignas(64) std::array<std::int32_t, static_cast<std::size_t>(kOut)> bias{};
+  std::array<QuantMultiplier, static_cast<std::size_t>(kOut)> multiplier{};
+};
+
+struct QuantNetwork {
+  float input_inverse_scale = 0.0F;  // 1 / s_input: q_input = round(x · this)
+  QuantLinear<2, kPoints> pair;
+  QuantLinear<kPoints, kFc1> fc1;
+  QuantLinear<kFc1, kFc2> fc2;
+  QuantLinear<kFc2, kNeck1> neck1;
+  QuantLinear<kNeck1, kNeck2> neck2;
+  QuantLinear<kNeck2, kAttention> query;
+  QuantLinear<kNeck2, kAttention> key;
+  QuantLinear<kNeck2, kAttention> value;
+  QuantLinear<kAttention, kAttentionOut> attention_out;  // input: the context, at the value scale
+  QuantLinear<kAttentionOut, kPolicyHidden> pol1;
+  QuantLinear<kPolicyHidden, 1> pol2;  // output: the logit in Q12 for SigmoidQ15
+  // Head score difference q·(k_cur − k_prev) (int64, scale s_q·s_k) → Q12: s_q·s_k/√64 · 4096.
+  QuantMultiplier score;
+  // Context Σ p·v with p in Q15 → the value scale: 2^-15.
+  QuantMultiplier context;
+};
+
+// Needs calibrated activation scales in weights.metadata (nn/engine/calibrate.h); an error names
+// the layer whose bias or multiplier does not fit.
+Result<std::unique_ptr<QuantNetwork>> QuantizeNetwork(const NetworkWeights& weights);
+
+}  // namespace doa::nn
