@@ -1,5 +1,6 @@
 # LSlidar M10P: the pure protocol library (no system dependencies) and, beside it, the byte
 # sources that touch file descriptors and libserialport.
 doa_library(NAME doa_m10p
-  SOURCES m10p_packet.cc m10p_geometry.cc
+  SOURCES m10p_packet.cc m10p_geometry.cc m10p_parser.cc scan_assembler.cc m10p_decoder.cc
+          m10p_stream_writer.cc m10p_index.cc
   PUBLIC_DEPS doa::common)
