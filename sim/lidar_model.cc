@@ -2,13 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 namespace doa::sim {
 namespace {
 
 constexpr double kPacketSpan_deg = 15.0;
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr int kPacketOverheadBytes = 20;  // header, length, angle, speed, time stamp, tail
 
 }  // namespace
@@ -26,25 +24,22 @@ LidarSimulator::LidarSimulator(const LidarConfig& config, const RayCaster& caste
     : config_(config),
       caster_(caster),
       route_(route),
+      geometry_(config.Geometry()),
       noise_prng_(DeriveSeed(seed, 1)),
       timing_prng_(DeriveSeed(seed, 2)) {}
 
 double LidarSimulator::PacketWindowStartS(std::uint64_t index) const {
-  return static_cast<double>(index) / (kPacketsPerRevolution * config_.rotation_hz);
+  return config_.start_delay_s +
+         static_cast<double>(index) / (kPacketsPerRevolution * config_.rotation_hz);
 }
 
 double LidarSimulator::RevolutionStartS(std::uint64_t revolution) const {
   // Revolution r starts where the packet angle crosses 0°, i.e. (360 − phase)° into the spin
   // for r ≥ 1 (revolution 0 starts with the first packet).
-  if (revolution == 0) return 0.0;
+  if (revolution == 0) return config_.start_delay_s;
   const double phase = std::fmod(config_.packet_phase_deg, 360.0);
-  return (static_cast<double>(revolution) * 360.0 - phase) / (360.0 * config_.rotation_hz);
-}
-
-double LidarSimulator::ScanAngleRad(double packet_deg) const {
-  const double deg = config_.clockwise ? -(packet_deg + config_.angle_offset_deg)
-                                       : packet_deg + config_.angle_offset_deg;
-  return NormalizeAngleRad(deg * kDegToRad);
+  return config_.start_delay_s +
+         (static_cast<double>(revolution) * 360.0 - phase) / (360.0 * config_.rotation_hz);
 }
 
 std::uint16_t LidarSimulator::Measure(const Pose2D& sensor_pose, double scan_angle_rad,
@@ -92,25 +87,26 @@ void LidarSimulator::NextPacket(SimPacket& packet, std::vector<PointTruth>& trut
 
   const double window_start_s = PacketWindowStartS(k);
   const double seconds_per_deg = 1.0 / (360.0 * config_.rotation_hz);
+  double last_point_s = window_start_s;
   for (int i = 0; i < count; ++i) {
-    // Count-all-slots convention: point i of m lies at A + 15°·i/m.
+    // The decoder's angle of point i (count-all-slots: A + 15°·i/m), so the ray cast here is
+    // exactly the beam the driver will report.
+    const double packet_cdeg = m10p::PointPacketAngleCdeg(
+        packet.start_angle_cdeg, static_cast<std::size_t>(i), static_cast<std::size_t>(count));
     const double offset_deg = kPacketSpan_deg * i / count;
-    double packet_deg = start_cdeg / 100.0 + offset_deg;
     PointTruth& point = truth[static_cast<std::size_t>(i)];
-    point.revolution = base_revolution;
-    if (packet_deg >= 360.0) {
-      packet_deg -= 360.0;
-      point.revolution = base_revolution + 1;
-    }
+    point.revolution =
+        start_cdeg / 100.0 + offset_deg >= 360.0 ? base_revolution + 1 : base_revolution;
     const double t_s = window_start_s + offset_deg * seconds_per_deg;
+    last_point_s = t_s;
     const Pose2D sensor_pose = Compose(route_.StateAt(t_s).pose, config_.mount);
-    packet.distances_mm[i] = Measure(sensor_pose, ScanAngleRad(packet_deg), point);
+    packet.distances_mm[i] =
+        Measure(sensor_pose, m10p::PacketAngleToScanAngleRad(geometry_, packet_cdeg), point);
   }
 
   const double tx_s = (kPacketOverheadBytes + 2 * count) * 10.0 / config_.baud;
   const double jitter_s = config_.latency_jitter_s * unit_normal_(timing_prng_);
-  const double arrival_s =
-      PacketWindowStartS(k + 1) + tx_s + std::max(0.0, config_.latency_s + jitter_s);
+  const double arrival_s = last_point_s + tx_s + std::max(0.0, config_.latency_s + jitter_s);
   // A packet cannot finish arriving before the previous one plus its own transmission.
   packet.stamp_s = k == 0 ? arrival_s : std::max(arrival_s, last_stamp_s_ + tx_s);
   last_stamp_s_ = packet.stamp_s;

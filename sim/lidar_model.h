@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/pose2d.h"
+#include "drivers/m10p/m10p_geometry.h"
 #include "sim/ray_caster.h"
 #include "sim/route.h"
 
@@ -37,12 +38,27 @@ struct LidarConfig {
   bool clockwise = true;
   double angle_offset_deg = 0.0;
   std::uint16_t motor_speed = 3475;  // the undocumented field, a typical value
-  // Serial link: a packet's last byte arrives tx time (10 bits a byte) + latency after the
-  // packet's angular window closes; latency_jitter_s is Gaussian σ (stamps never go backwards).
+  // Serial link: a packet is sent as soon as its last point is sampled, so its last byte
+  // arrives tx time (10 bits a byte at `baud`) + latency after that point (the drivers' timing
+  // model, drivers/m10p/m10p_geometry.h, assumes latency 0); latency_jitter_s is Gaussian σ,
+  // and stamps never go backwards.
   double baud = 500000.0;
   double latency_s = 0.0005;
   double latency_jitter_s = 0.0001;
+  // The head starts spinning this long after odometry and ground truth start, so the first
+  // scan already has odometry before it.
+  double start_delay_s = 0.1;
   Pose2D mount;  // sensor pose in the base frame
+
+  // What the receiving driver must be configured with to decode this lidar's bytes.
+  m10p::M10pGeometry Geometry() const {
+    m10p::M10pGeometry g;
+    g.clockwise = clockwise;
+    g.angle_offset_deg = angle_offset_deg;
+    g.min_range_m = static_cast<float>(min_range_m);
+    g.max_range_m = static_cast<float>(max_range_m);
+    return g;
+  }
 };
 
 // One data packet before byte encoding, plus the truth the simulator keeps about it.
@@ -78,8 +94,6 @@ class LidarSimulator {
   // Start of a packet's angular window (before it is sent), simulator time.
   double PacketWindowStartS(std::uint64_t index) const;
   double RevolutionStartS(std::uint64_t revolution) const;
-  // Scan angle (CCW, sensor frame, radians) of packet angle `packet_deg` (degrees).
-  double ScanAngleRad(double packet_deg) const;
   const LidarConfig& config() const { return config_; }
 
  private:
@@ -88,6 +102,7 @@ class LidarSimulator {
   LidarConfig config_;
   const RayCaster& caster_;
   const Route& route_;
+  m10p::M10pGeometry geometry_;
   std::mt19937_64 noise_prng_;
   std::mt19937_64 timing_prng_;
   std::normal_distribution<double> unit_normal_{0.0, 1.0};
