@@ -1,0 +1,211 @@
+#include "slam/occupancy_grid.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace doa::slam {
+
+namespace {
+constexpr std::size_t kTilesPerBlock = 64;
+constexpr int kWindowMarginTiles = 4;
+}  // namespace
+
+const Cell OccupancyGrid::kUnknown{};
+
+Tile* TilePool::Pop() {
+  if (free_ == nullptr) Reserve(kTilesPerBlock);
+  Tile* tile = free_;
+  free_ = tile->next_free;
+  tile->next_free = nullptr;
+  tile->refs = 1;
+  ++in_use_;
+  return tile;
+}
+
+Tile* TilePool::Acquire() {
+  Tile* tile = Pop();
+  tile->cells.fill(Cell{});
+  return tile;
+}
+
+Tile* TilePool::Clone(const Tile& source) {
+  Tile* tile = Pop();
+  tile->cells = source.cells;
+  return tile;
+}
+
+void TilePool::Release(Tile* tile) {
+  if (tile == nullptr) return;
+  if (--tile->refs != 0) return;
+  tile->next_free = free_;
+  free_ = tile;
+  --in_use_;
+}
+
+void TilePool::Reserve(std::size_t tiles) {
+  const std::size_t spare = allocated_ - in_use_;
+  if (spare >= tiles) return;
+  const std::size_t count = std::max(tiles - spare, kTilesPerBlock);
+  blocks_.emplace_back(count);
+  for (Tile& tile : blocks_.back()) {
+    tile.next_free = free_;
+    free_ = &tile;
+  }
+  allocated_ += count;
+}
+
+OccupancyGrid::OccupancyGrid(TilePool& pool, double delta_m)
+    : pool_(&pool), delta_m_(delta_m), inv_delta_(1.0 / delta_m), mean_unit_m_(delta_m / 65536.0) {}
+
+OccupancyGrid::~OccupancyGrid() { ReleaseAll(); }
+
+OccupancyGrid::OccupancyGrid(const OccupancyGrid& other)
+    : pool_(other.pool_),
+      delta_m_(other.delta_m_),
+      inv_delta_(other.inv_delta_),
+      mean_unit_m_(other.mean_unit_m_),
+      window_(other.window_),
+      tiles_(other.tiles_) {
+  for (Tile* tile : tiles_) {
+    if (tile != nullptr) ++tile->refs;
+  }
+}
+
+OccupancyGrid& OccupancyGrid::operator=(const OccupancyGrid& other) {
+  if (this == &other) return *this;
+  // Take the new references before dropping the old ones: the two grids may share tiles.
+  for (Tile* tile : other.tiles_) {
+    if (tile != nullptr) ++tile->refs;
+  }
+  ReleaseAll();
+  pool_ = other.pool_;
+  delta_m_ = other.delta_m_;
+  inv_delta_ = other.inv_delta_;
+  mean_unit_m_ = other.mean_unit_m_;
+  window_ = other.window_;
+  tiles_.assign(other.tiles_.begin(), other.tiles_.end());
+  return *this;
+}
+
+void OccupancyGrid::ReleaseAll() {
+  for (Tile*& tile : tiles_) {
+    pool_->Release(tile);
+    tile = nullptr;
+  }
+}
+
+TileWindow OccupancyGrid::WindowCovering(const TileWindow& current, int min_ix, int min_iy,
+                                         int max_ix, int max_iy) {
+  const int min_tx = min_ix >> kTileShift;
+  const int min_ty = min_iy >> kTileShift;
+  const int max_tx = max_ix >> kTileShift;
+  const int max_ty = max_iy >> kTileShift;
+  if (current.tiles_x > 0 && current.Contains(min_tx, min_ty) && current.Contains(max_tx, max_ty)) {
+    return current;
+  }
+  int lo_x = min_tx - kWindowMarginTiles;
+  int lo_y = min_ty - kWindowMarginTiles;
+  int hi_x = max_tx + kWindowMarginTiles;
+  int hi_y = max_ty + kWindowMarginTiles;
+  if (current.tiles_x > 0) {
+    lo_x = std::min(lo_x, current.min_tx);
+    lo_y = std::min(lo_y, current.min_ty);
+    hi_x = std::max(hi_x, current.min_tx + current.tiles_x - 1);
+    hi_y = std::max(hi_y, current.min_ty + current.tiles_y - 1);
+  }
+  return TileWindow{lo_x, lo_y, hi_x - lo_x + 1, hi_y - lo_y + 1};
+}
+
+void OccupancyGrid::EnsureWindow(const TileWindow& window) {
+  if (window == window_) return;
+  std::vector<Tile*> tiles(
+      static_cast<std::size_t>(window.tiles_x) * static_cast<std::size_t>(window.tiles_y), nullptr);
+  for (int ty = window_.min_ty; ty < window_.min_ty + window_.tiles_y; ++ty) {
+    for (int tx = window_.min_tx; tx < window_.min_tx + window_.tiles_x; ++tx) {
+      Tile* tile = tiles_[window_.Index(tx, ty)];
+      if (tile == nullptr) continue;
+      if (window.Contains(tx, ty)) {
+        tiles[window.Index(tx, ty)] = tile;
+      } else {
+        pool_->Release(tile);  // only when shrinking, which WindowCovering never asks for
+      }
+    }
+  }
+  tiles_.swap(tiles);
+  window_ = window;
+}
+
+Cell& OccupancyGrid::MutableCell(int ix, int iy) {
+  const std::size_t index = window_.Index(ix >> kTileShift, iy >> kTileShift);
+  Tile*& tile = tiles_[index];
+  if (tile == nullptr) {
+    tile = pool_->Acquire();
+  } else if (tile->refs > 1) {
+    Tile* copy = pool_->Clone(*tile);
+    pool_->Release(tile);
+    tile = copy;
+  }
+  return tile->cells[static_cast<std::size_t>(((iy & kTileMask) << kTileShift) | (ix & kTileMask))];
+}
+
+void OccupancyGrid::Touch(Cell& cell) {
+  if (cell.visits == 0xFFFF) {
+    // Halving both keeps the occupancy ratio; the mean stays as it is.
+    cell.visits = static_cast<std::uint16_t>(cell.visits / 2);
+    cell.hits = static_cast<std::uint16_t>(cell.hits / 2);
+  }
+  ++cell.visits;
+}
+
+void OccupancyGrid::AddHit(int ix, int iy, double x_m, double y_m) {
+  Cell& cell = MutableCell(ix, iy);
+  Touch(cell);
+  ++cell.hits;
+  // Running mean of the hit points (GMapping keeps their sum; an offset mean fits 16 bits).
+  const double dx = (x_m - CellCentre(ix)) / mean_unit_m_;
+  const double dy = (y_m - CellCentre(iy)) / mean_unit_m_;
+  const double n = static_cast<double>(cell.hits);
+  const double mx = static_cast<double>(cell.mean_dx) + (dx - cell.mean_dx) / n;
+  const double my = static_cast<double>(cell.mean_dy) + (dy - cell.mean_dy) / n;
+  cell.mean_dx = static_cast<std::int16_t>(std::clamp(std::lround(mx), -32768L, 32767L));
+  cell.mean_dy = static_cast<std::int16_t>(std::clamp(std::lround(my), -32768L, 32767L));
+}
+
+std::size_t OccupancyGrid::TileCount() const {
+  return static_cast<std::size_t>(
+      std::count_if(tiles_.begin(), tiles_.end(), [](const Tile* t) { return t != nullptr; }));
+}
+
+std::size_t OccupancyGrid::SharedTileCount() const {
+  return static_cast<std::size_t>(std::count_if(
+      tiles_.begin(), tiles_.end(), [](const Tile* t) { return t != nullptr && t->refs > 1; }));
+}
+
+bool OccupancyGrid::KnownBounds(int& min_ix, int& min_iy, int& max_ix, int& max_iy) const {
+  bool any = false;
+  for (int ty = window_.min_ty; ty < window_.min_ty + window_.tiles_y; ++ty) {
+    for (int tx = window_.min_tx; tx < window_.min_tx + window_.tiles_x; ++tx) {
+      const Tile* tile = tiles_[window_.Index(tx, ty)];
+      if (tile == nullptr) continue;
+      for (int cy = 0; cy < kTileSize; ++cy) {
+        for (int cx = 0; cx < kTileSize; ++cx) {
+          if (tile->cells[static_cast<std::size_t>((cy << kTileShift) | cx)].visits == 0) continue;
+          const int ix = (tx << kTileShift) + cx;
+          const int iy = (ty << kTileShift) + cy;
+          if (!any) {
+            min_ix = max_ix = ix;
+            min_iy = max_iy = iy;
+            any = true;
+          }
+          min_ix = std::min(min_ix, ix);
+          max_ix = std::max(max_ix, ix);
+          min_iy = std::min(min_iy, iy);
+          max_iy = std::max(max_iy, iy);
+        }
+      }
+    }
+  }
+  return any;
+}
+
+}  // namespace doa::slam

@@ -1,0 +1,174 @@
+#include "slam/scan_matcher.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace doa::slam {
+
+RangeLimits ResolveRangeLimits(const FilterConfig& config, const LaserScan& scan) {
+  RangeLimits limits;
+  limits.max_range_m =
+      config.max_range_m > 0.0 ? config.max_range_m : static_cast<double>(scan.max_range_m) - 0.01;
+  limits.max_urange_m = config.max_urange_m > 0.0
+                            ? std::min(config.max_urange_m, limits.max_range_m)
+                            : limits.max_range_m;
+  return limits;
+}
+
+void PrepareMatchBeams(const LaserScan& scan, const RangeLimits& limits, double delta_m,
+                       double free_cell_ratio, int step, BeamSet& out) {
+  out.count = 0;
+  const double free_back_m = free_cell_ratio * delta_m;
+  const std::uint32_t stride = static_cast<std::uint32_t>(std::max(step, 1));
+  const std::uint32_t n = std::min<std::uint32_t>(scan.beam_count, LaserScan::kMaxBeams);
+  for (std::uint32_t i = 0; i < n; i += stride) {
+    const double r = static_cast<double>(scan.range_m[i]);
+    // GMapping skips r == 0 and r > usable range in the score; no-return (inf) and NaN too.
+    if (!(r > 0.0) || !(r <= limits.max_urange_m)) continue;
+    const double a = static_cast<double>(scan.angle_rad[i]);
+    const double c = std::cos(a);
+    const double s = std::sin(a);
+    const std::uint32_t k = out.count++;
+    out.hit_x[k] = r * c;
+    out.hit_y[k] = r * s;
+    out.free_x[k] = (r - free_back_m) * c;
+    out.free_y[k] = (r - free_back_m) * s;
+  }
+}
+
+ScanMatcher::ScanMatcher(const MatcherConfig& config, const Pose2D& laser_mount)
+    : config_(config),
+      laser_mount_(laser_mount),
+      inv_sigma_(1.0 / config.sigma),
+      inv_lsigma_(1.0 / config.lsigma) {}
+
+template <bool kWithLikelihood>
+ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet& beams,
+                                         const Pose2D& pose) const {
+  const Pose2D lp = Compose(pose, laser_mount_);
+  const double c = std::cos(lp.yaw_rad);
+  const double s = std::sin(lp.yaw_rad);
+  const int k = config_.kernel_size;
+  const double no_hit = -0.5 * inv_lsigma_;
+  ScoreAndLikelihood result;
+  for (std::uint32_t b = 0; b < beams.count; ++b) {
+    const double hx = lp.x_m + c * beams.hit_x[b] - s * beams.hit_y[b];
+    const double hy = lp.y_m + s * beams.hit_x[b] + c * beams.hit_y[b];
+    const double fx = lp.x_m + c * beams.free_x[b] - s * beams.free_y[b];
+    const double fy = lp.y_m + s * beams.free_x[b] + c * beams.free_y[b];
+    const int ihx = map.CellIndex(hx);
+    const int ihy = map.CellIndex(hy);
+    // The cell one free step back along the beam, relative to the hit cell.
+    const int ofx = map.CellIndex(fx) - ihx;
+    const int ofy = map.CellIndex(fy) - ihy;
+    double best_d2 = std::numeric_limits<double>::infinity();
+    for (int dy = -k; dy <= k; ++dy) {
+      for (int dx = -k; dx <= k; ++dx) {
+        const int ix = ihx + dx;
+        const int iy = ihy + dy;
+        const Cell& cell = map.At(ix, iy);
+        if (!cell.IsOccupied()) continue;
+        if (!map.At(ix + ofx, iy + ofy).IsFreeOrUnknown()) continue;
+        const double mx = hx - map.MeanX(ix, cell);
+        const double my = hy - map.MeanY(iy, cell);
+        best_d2 = std::min(best_d2, mx * mx + my * my);
+      }
+    }
+    const bool found = best_d2 < std::numeric_limits<double>::infinity();
+    if (found) {
+      result.score += std::exp(-best_d2 * inv_sigma_);
+      ++result.matched;
+    }
+    if constexpr (kWithLikelihood) {
+      result.likelihood += found ? -best_d2 * inv_lsigma_ : no_hit;
+    }
+  }
+  return result;
+}
+
+double ScanMatcher::Score(const OccupancyGrid& map, const BeamSet& beams,
+                          const Pose2D& pose) const {
+  return Evaluate<false>(map, beams, pose).score;
+}
+
+ScoreAndLikelihood ScanMatcher::LikelihoodAndScore(const OccupancyGrid& map, const BeamSet& beams,
+                                                   const Pose2D& pose) const {
+  return Evaluate<true>(map, beams, pose);
+}
+
+double ScanMatcher::Optimize(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& initial,
+                             Pose2D& best, int* evaluations) const {
+  // GMapping's loop: each round tries all six moves from the current pose and takes the best;
+  // a round without improvement halves both steps and counts a refinement. The search ends on
+  // a round without improvement once `iterations` refinements have been made.
+  double best_score = -1.0;
+  Pose2D current = initial;
+  double current_score = Score(map, beams, current);
+  int count = 1;
+  double ldelta = config_.lstep_m;
+  double adelta = config_.astep_rad;
+  int refinement = 0;
+  do {
+    if (best_score >= current_score) {
+      ++refinement;
+      ldelta *= 0.5;
+      adelta *= 0.5;
+    }
+    best_score = current_score;
+    Pose2D best_local = current;
+    const Pose2D moves[6] = {
+        {current.x_m + ldelta, current.y_m, current.yaw_rad},
+        {current.x_m - ldelta, current.y_m, current.yaw_rad},
+        {current.x_m, current.y_m - ldelta, current.yaw_rad},
+        {current.x_m, current.y_m + ldelta, current.yaw_rad},
+        {current.x_m, current.y_m, current.yaw_rad + adelta},
+        {current.x_m, current.y_m, current.yaw_rad - adelta},
+    };
+    for (const Pose2D& move : moves) {
+      const double score = Score(map, beams, move);
+      ++count;
+      if (score > current_score) {
+        current_score = score;
+        best_local = move;
+      }
+    }
+    current = best_local;
+  } while (current_score > best_score || refinement < config_.iterations);
+  current.yaw_rad = NormalizeAngleRad(current.yaw_rad);
+  best = current;
+  if (evaluations != nullptr) *evaluations = count;
+  return best_score;
+}
+
+Eigen::Matrix3d ScanMatcher::CostHessian(const OccupancyGrid& map, const BeamSet& beams,
+                                         const Pose2D& pose) const {
+  const std::array<double, 3> h = {config_.hessian_step_m, config_.hessian_step_m,
+                                   config_.hessian_step_rad};
+  auto cost = [&](double ex, double ey, double et) {
+    return -Score(map, beams, {pose.x_m + ex, pose.y_m + ey, pose.yaw_rad + et});
+  };
+  auto shifted = [&](int i, double si, int j, double sj) {
+    std::array<double, 3> e = {0.0, 0.0, 0.0};
+    e[static_cast<std::size_t>(i)] += si * h[static_cast<std::size_t>(i)];
+    e[static_cast<std::size_t>(j)] += sj * h[static_cast<std::size_t>(j)];
+    return cost(e[0], e[1], e[2]);
+  };
+  const double centre = cost(0.0, 0.0, 0.0);
+  Eigen::Matrix3d hessian;
+  for (int i = 0; i < 3; ++i) {
+    const double hi = h[static_cast<std::size_t>(i)];
+    hessian(i, i) = (shifted(i, 1.0, i, 0.0) - 2.0 * centre + shifted(i, -1.0, i, 0.0)) / (hi * hi);
+    for (int j = i + 1; j < 3; ++j) {
+      const double hj = h[static_cast<std::size_t>(j)];
+      const double v = (shifted(i, 1.0, j, 1.0) - shifted(i, 1.0, j, -1.0) -
+                        shifted(i, -1.0, j, 1.0) + shifted(i, -1.0, j, -1.0)) /
+                       (4.0 * hi * hj);
+      hessian(i, j) = v;
+      hessian(j, i) = v;
+    }
+  }
+  return hessian;
+}
+
+}  // namespace doa::slam

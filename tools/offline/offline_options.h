@@ -1,0 +1,37 @@
+// doa-offline's command line: flags, an optional TOML file (slam/filter_config_toml.h) and the
+// table of degeneracy sources it can build by name.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/result.h"
+#include "slam/degeneracy_source.h"
+#include "slam/filter_config.h"
+
+namespace doa::offline {
+
+struct Options {
+  std::string log_path;  // CARMEN log, or a replay folder (its log.clf)
+  std::string out_dir;
+  std::uint64_t seed = 42;
+  std::string doa = "off";
+  slam::DegeneracySourceOptions source_options;
+  slam::FilterConfig filter;
+  std::size_t max_scans = 0;  // 0 = all
+  bool no_map = false;
+  bool quiet = false;
+  bool help = false;
+};
+
+// The --config file is applied first, then the flags, whatever their order.
+Result<Options> ParseOptions(int argc, char** argv);
+std::string Usage();
+
+// Sources selectable with --doa: the built-in ones plus those other modules add in
+// degeneracy_sources.cc (one line each).
+std::vector<slam::DegeneracySourceEntry> DegeneracySources();
+
+}  // namespace doa::offline
