@@ -1,0 +1,128 @@
+// doa-slamd's configuration: one TOML file (config/doa-slamd.toml documents every key with its
+// default). LoadConfig checks every key's type and range, rejects unknown keys naming key and
+// line, and returns a DaemonConfig the threads take their numbers from.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "common/pose2d.h"
+#include "common/result.h"
+#include "slam/filter_config.h"
+
+namespace doa::daemon {
+
+struct LidarConfig {
+  std::string source = "serial";  // "serial" (libserialport) or "fd" (pty, pipe, FIFO, file)
+  std::string device = "/dev/lidar";
+  std::int64_t baud = 500000;
+  // M10P geometry (drivers/m10p/m10p_geometry.h).
+  bool clockwise = true;
+  double angle_offset_deg = 0.0;
+  float min_range_m = 0.15F;
+  float max_range_m = 25.0F;
+  bool high_reflection_mode = false;
+  // Longest a read blocks: bounds how fast the thread notices a stop request.
+  std::int64_t read_timeout_ms = 50;
+  // No complete scan for this long -> "lidar silent": the pose is odometry-only and flagged.
+  double silence_timeout_s = 0.5;
+  // The port vanished (USB unplugged): first reopen delay, doubling up to the maximum.
+  double reopen_min_s = 0.1;
+  double reopen_max_s = 2.0;
+};
+
+struct OdometryConfig {
+  std::string source = "socketcan";  // "socketcan" or "candump" (a can-utils log file)
+  std::string interface = "can0";
+  std::string candump_path;
+  // A candump file is played at the pace of its stamps ("real-time") or as fast as possible.
+  std::string candump_pace = "real-time";
+  // Differential drive (protocol doc: Δθ = (Δs_r − Δs_l)/b); skid-steer bases need the
+  // calibrated effective width, larger than the geometric one.
+  double track_width_m = 0.49;
+  // A 0x311 step longer than this between two 20 ms frames is a fault, not motion.
+  double max_step_m = 0.5;
+  std::int64_t read_timeout_ms = 50;
+  // No odometry for this long -> "odometry silent": scans are held, not processed.
+  double silence_timeout_s = 0.2;
+};
+
+struct SyncConfig {
+  // Samples of odometry history the SLAM thread keeps for interpolation (50 Hz: 20 s).
+  std::int64_t odometry_ring = 1024;
+  // How long a scan may wait for the odometry sample after its stamp.
+  double max_odometry_wait_s = 0.3;
+  // After that wait: "drop" the scan, or "extrapolate" the odometry from the newest sample.
+  std::string late_odometry = "drop";
+  // Longest extrapolation accepted for "extrapolate" and for the odometry-rate pose stream.
+  double max_extrapolation_s = 0.5;
+};
+
+struct QueueConfig {
+  std::int64_t scan_capacity = 4;  // revolutions (16 kB each)
+  std::string scan_full = "drop-oldest";
+  std::int64_t odometry_capacity = 256;  // samples (5 s at 50 Hz)
+  std::string odometry_full = "drop-oldest";
+};
+
+struct SlamConfig {
+  slam::FilterConfig filter;  // [slam], [slam.motion], [slam.matcher]
+  std::uint64_t seed = 42;
+  std::string doa = "off";  // "off", "hessian" or "network"
+  double hessian_threshold = 0.7;
+  std::string weights = "/usr/share/doa-slamd/models/doa.doaw";
+  std::string engine = "float";  // network engine: "float" or "fixed"
+  Pose2D laser_mount;            // copied into filter.laser_mount
+};
+
+struct OutputConfig {
+  // Unix stream socket of the pose/status protocol (daemon/README.md).
+  std::string socket_path = "/run/doa-slamd/doa-slamd.sock";
+  std::int64_t socket_mode = 0660;
+  std::int64_t max_clients = 8;
+  // Where maps, the trajectory and the status log go (systemd's StateDirectory).
+  std::string state_dir = "/var/lib/doa-slamd";
+  std::string map_name = "map";     // map.yaml + map-<generation>.pgm in state_dir
+  double map_save_period_s = 30.0;  // 0: only on request and at exit
+  bool write_trajectory = true;     // trajectory.tum in state_dir at every map save and at exit
+  double status_period_s = 1.0;     // status line to the log and to status.log
+  bool status_log = false;          // append status lines to state_dir/status.log
+  // Odometry-extrapolated pose stream rate (the odometry arrives at 50 Hz).
+  double odometry_pose_rate_hz = 50.0;
+};
+
+// One thread's scheduling: SCHED_FIFO at `priority` or SCHED_OTHER, optionally pinned.
+struct ThreadSettings {
+  std::string policy = "other";  // "fifo" or "other"
+  std::int64_t priority = 0;     // 1..99 for "fifo", 0 for "other"
+  std::int64_t cpu = -1;         // -1: not pinned
+};
+
+struct RealtimeConfig {
+  bool mlockall = true;
+  // Failing to get SCHED_FIFO, the pin or mlockall: "warn" and go on, or "fail" at start-up.
+  std::string on_failure = "warn";
+  ThreadSettings lidar{"fifo", 80, 1};
+  ThreadSettings odometry{"fifo", 75, 1};
+  ThreadSettings slam{"fifo", 50, 3};
+  ThreadSettings io{"other", 0, 0};
+};
+
+struct DaemonConfig {
+  LidarConfig lidar;
+  OdometryConfig odometry;
+  SyncConfig sync;
+  QueueConfig queues;
+  SlamConfig slam;
+  OutputConfig output;
+  RealtimeConfig realtime;
+  std::string log_level = "info";   // [log] level: trace, debug, info, warn, error
+  double watchdog_fraction = 0.5;   // ping at this fraction of WatchdogSec
+  double shutdown_timeout_s = 5.0;  // bound on save-and-exit after SIGTERM
+};
+
+// Parses TOML text; `source_name` appears in messages ("FILE:LINE: key ...").
+Result<DaemonConfig> ParseConfig(const std::string& text, const std::string& source_name);
+Result<DaemonConfig> LoadConfig(const std::string& path);
+
+}  // namespace doa::daemon

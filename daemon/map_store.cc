@@ -1,0 +1,239 @@
+#include "daemon/map_store.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <charconv>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "common/atomic_file.h"
+
+namespace doa::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string_view Trim(std::string_view text) {
+  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
+  while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\r')) {
+    text.remove_suffix(1);
+  }
+  return text;
+}
+
+bool ParseDouble(std::string_view text, double& value) {
+  text = Trim(text);
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  return error == std::errc() && end == text.data() + text.size();
+}
+
+// The generation number of "NAME-<digits>.pgm", or -1.
+std::int64_t GenerationOf(std::string_view file, std::string_view name) {
+  if (file.size() <= name.size() + 5 || file.substr(0, name.size()) != name ||
+      file[name.size()] != '-' || !file.ends_with(".pgm")) {
+    return -1;
+  }
+  const std::string_view digits = file.substr(name.size() + 1, file.size() - name.size() - 5);
+  std::int64_t generation = 0;
+  const auto [end, error] =
+      std::from_chars(digits.data(), digits.data() + digits.size(), generation);
+  if (error != std::errc() || end != digits.data() + digits.size()) return -1;
+  return generation;
+}
+
+// The `image:` entry of a map YAML, or "" when the file is missing or has none.
+std::string ImageEntry(const std::string& yaml_path) {
+  std::ifstream file(yaml_path);
+  std::string line;
+  while (std::getline(file, line)) {
+    const std::string_view view = Trim(line);
+    if (view.starts_with("image:")) return std::string(Trim(view.substr(6)));
+  }
+  return "";
+}
+
+std::string GenerationFile(const std::string& name, std::uint64_t generation) {
+  return fmt::format("{}-{:06d}.pgm", name, generation);
+}
+
+}  // namespace
+
+std::string EncodePgm(const MapImage& image) {
+  std::string bytes = fmt::format("P5\n# doa-slamd occupancy map, {} m/cell\n{} {}\n255\n",
+                                  image.resolution_m, image.width, image.height);
+  bytes.append(reinterpret_cast<const char*>(image.pixels.data()), image.pixels.size());
+  return bytes;
+}
+
+std::string FormatMapYaml(const MapImage& image, std::string_view image_file) {
+  // map_server: trinary interpretation, p = (255 - value) / 255 without negate.
+  return fmt::format(
+      "image: {}\nresolution: {:.6f}\norigin: [{:.6f}, {:.6f}, {:.6f}]\nnegate: 0\n"
+      "occupied_thresh: 0.65\nfree_thresh: 0.196\n",
+      image_file, image.resolution_m, image.origin.x_m, image.origin.y_m, image.origin.yaw_rad);
+}
+
+MapStore::MapStore(std::string directory, std::string name, std::uint64_t generation)
+    : directory_(std::move(directory)),
+      name_(std::move(name)),
+      yaml_path_((fs::path(directory_) / (name_ + ".yaml")).string()),
+      generation_(generation) {}
+
+Result<MapStore> MapStore::Open(const std::string& directory, const std::string& name) {
+  std::error_code error;
+  fs::create_directories(directory, error);
+  if (error || !fs::is_directory(directory)) {
+    return Error{fmt::format("cannot use map directory {}: {}", directory, error.message())};
+  }
+  const std::string yaml_path = (fs::path(directory) / (name + ".yaml")).string();
+  const std::string current = ImageEntry(yaml_path);
+  std::int64_t largest = 0;
+  for (const fs::directory_entry& entry : fs::directory_iterator(directory, error)) {
+    const std::string file = entry.path().filename().string();
+    const std::int64_t generation = GenerationOf(file, name);
+    if (generation >= 0) {
+      largest = std::max(largest, generation);
+      if (file != current) fs::remove(entry.path(), error);  // orphan of an interrupted save
+    } else if (file.starts_with(name) && file.find(".tmp.") != std::string::npos) {
+      fs::remove(entry.path(), error);  // temp file of a killed WriteFileAtomically
+    }
+  }
+  return MapStore(directory, name, static_cast<std::uint64_t>(largest));
+}
+
+Result<std::string> MapStore::Save(const MapImage& image) {
+  const std::string previous = ImageEntry(yaml_path_);
+  const std::string image_file = GenerationFile(name_, generation_ + 1);
+  if (Status s =
+          WriteFileAtomically((fs::path(directory_) / image_file).string(), EncodePgm(image));
+      !s) {
+    return s.error();
+  }
+  if (Status s = WriteFileAtomically(yaml_path_, FormatMapYaml(image, image_file)); !s) {
+    return s.error();
+  }
+  ++generation_;
+  if (!previous.empty() && previous != image_file && previous.find('/') == std::string::npos) {
+    std::error_code error;
+    fs::remove(fs::path(directory_) / previous, error);
+  }
+  return yaml_path_;
+}
+
+Result<std::string> SaveMapPair(const std::string& path, const MapImage& image) {
+  std::string stem = path;
+  if (stem.ends_with(".yaml")) stem.resize(stem.size() - 5);
+  if (stem.empty()) return Error{"save-map: empty path"};
+  const std::string pgm_path = stem + ".pgm";
+  const std::string yaml_path = stem + ".yaml";
+  if (Status s = WriteFileAtomically(pgm_path, EncodePgm(image)); !s) return s.error();
+  if (Status s = WriteFileAtomically(yaml_path,
+                                     FormatMapYaml(image, fs::path(pgm_path).filename().string()));
+      !s) {
+    return s.error();
+  }
+  return yaml_path;
+}
+
+Result<MapImage> LoadMap(const std::string& yaml_path) {
+  std::ifstream yaml(yaml_path);
+  if (!yaml) return Error{"cannot open map " + yaml_path};
+  MapImage image;
+  std::string image_file;
+  bool have_resolution = false;
+  bool have_origin = false;
+  std::string line;
+  int line_number = 0;
+  while (std::getline(yaml, line)) {
+    ++line_number;
+    const std::string_view view = Trim(line);
+    if (view.empty() || view.front() == '#') continue;
+    const std::size_t colon = view.find(':');
+    if (colon == std::string_view::npos) {
+      return Error{fmt::format("{}:{}: expected `key: value`", yaml_path, line_number)};
+    }
+    const std::string_view key = Trim(view.substr(0, colon));
+    const std::string_view value = Trim(view.substr(colon + 1));
+    if (key == "image") {
+      image_file = std::string(value);
+    } else if (key == "resolution") {
+      if (!ParseDouble(value, image.resolution_m) || !(image.resolution_m > 0)) {
+        return Error{fmt::format("{}:{}: bad resolution", yaml_path, line_number)};
+      }
+      have_resolution = true;
+    } else if (key == "origin") {
+      if (value.size() < 2 || value.front() != '[' || value.back() != ']') {
+        return Error{fmt::format("{}:{}: origin must be [x, y, yaw]", yaml_path, line_number)};
+      }
+      std::string_view list = value.substr(1, value.size() - 2);
+      double* targets[] = {&image.origin.x_m, &image.origin.y_m, &image.origin.yaw_rad};
+      for (std::size_t i = 0; i < 3; ++i) {
+        const std::size_t comma = list.find(',');
+        if ((i < 2) == (comma == std::string_view::npos) ||
+            !ParseDouble(list.substr(0, comma), *targets[i])) {
+          return Error{fmt::format("{}:{}: origin must be [x, y, yaw]", yaml_path, line_number)};
+        }
+        list = comma == std::string_view::npos ? "" : list.substr(comma + 1);
+      }
+      have_origin = true;
+    }
+  }
+  if (image_file.empty() || !have_resolution || !have_origin) {
+    return Error{yaml_path + ": needs image, resolution and origin"};
+  }
+  const fs::path pgm_path = fs::path(image_file).is_absolute()
+                                ? fs::path(image_file)
+                                : fs::path(yaml_path).parent_path() / image_file;
+  std::ifstream pgm(pgm_path, std::ios::binary);
+  if (!pgm) return Error{fmt::format("{}: cannot open image {}", yaml_path, pgm_path.string())};
+  std::stringstream buffer;
+  buffer << pgm.rdbuf();
+  const std::string bytes = buffer.str();
+  // Header: "P5" width height maxval, whitespace separated, '#' comments, one byte after maxval.
+  std::size_t at = 0;
+  const auto next_token = [&]() -> std::string {
+    while (at < bytes.size()) {
+      if (bytes[at] == '#') {
+        while (at < bytes.size() && bytes[at] != '\n') ++at;
+      } else if (std::isspace(static_cast<unsigned char>(bytes[at])) != 0) {
+        ++at;
+      } else {
+        break;
+      }
+    }
+    const std::size_t start = at;
+    while (at < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[at])) == 0) ++at;
+    return bytes.substr(start, at - start);
+  };
+  const std::string magic = next_token();
+  const std::string width = next_token();
+  const std::string height = next_token();
+  const std::string maxval = next_token();
+  const std::string where = pgm_path.string();
+  if (magic != "P5") return Error{where + ": not a binary PGM (P5)"};
+  std::size_t w = 0;
+  std::size_t h = 0;
+  const auto parse_size = [](const std::string& text, std::size_t& value) {
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+    return error == std::errc() && end == text.data() + text.size() && !text.empty();
+  };
+  if (!parse_size(width, w) || !parse_size(height, h)) {
+    return Error{where + ": bad width or height"};
+  }
+  if (maxval != "255") return Error{where + ": maxval must be 255"};
+  if (w == 0 || h == 0 || w > 65536 || h > 65536) return Error{where + ": bad dimensions"};
+  ++at;  // the single whitespace byte after maxval
+  if (bytes.size() < at || bytes.size() - at != w * h) {
+    return Error{fmt::format("{}: {} pixel bytes for {}x{} (truncated or torn)", where,
+                             bytes.size() < at ? 0 : bytes.size() - at, w, h)};
+  }
+  image.width = static_cast<std::uint32_t>(w);
+  image.height = static_cast<std::uint32_t>(h);
+  image.pixels.assign(bytes.begin() + static_cast<std::ptrdiff_t>(at), bytes.end());
+  return image;
+}
+
+}  // namespace doa::daemon

@@ -1,0 +1,143 @@
+#include <gtest/gtest.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <thread>
+
+#include "daemon/control_client.h"
+#include "daemon/control_server.h"
+#include "temp_dir.h"
+
+namespace doa::daemon {
+namespace {
+
+constexpr int kTimeoutMs = 5000;
+
+class FakeHandler : public ControlServer::Handler {
+ public:
+  std::string PoseReply() override { return "pose kind=scan seq=1"; }
+  std::string StatusReply() override { return "status state=running"; }
+  std::optional<std::string> SaveMap(ControlServer::ClientId client,
+                                     const std::string& path) override {
+    pending_client = client;
+    pending_path = path;
+    return std::nullopt;
+  }
+  std::atomic<ControlServer::ClientId> pending_client{0};
+  std::string pending_path;
+};
+
+// Runs the server's poll loop on its own thread (the server is single-threaded, like the I/O
+// thread that owns it in the daemon); broadcasts when asked; replies to save-map later.
+class ServerThread {
+ public:
+  explicit ServerThread(std::unique_ptr<ControlServer> server)
+      : server_(std::move(server)), thread_([this] { Run(); }) {}
+  ~ServerThread() {
+    stop_.store(true);
+    thread_.join();
+  }
+  FakeHandler handler;
+  std::atomic<bool> broadcast{false};
+
+ private:
+  void Run() {
+    while (!stop_.load()) {
+      server_->Poll(5, -1, handler);
+      if (const auto client = handler.pending_client.exchange(0); client != 0) {
+        server_->Reply(client, "ok saved=" + handler.pending_path);
+      }
+      if (broadcast.load()) server_->Broadcast("pose kind=odometry seq=2");
+    }
+  }
+  std::unique_ptr<ControlServer> server_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+TEST(ControlSocket, AnswersCommandsAndStreams) {
+  testing::TempDir dir;
+  const std::string path = dir.File("doa-slamd.sock");
+  auto server = ControlServer::Listen(path, 0660, 4);
+  ASSERT_TRUE(server.ok()) << server.error().message;
+  ServerThread thread(std::move(*server));
+
+  Result<ControlClient> client = ControlClient::Connect(path);
+  ASSERT_TRUE(client.ok()) << client.error().message;
+  Result<std::string> pose = client->Request("pose", kTimeoutMs);
+  ASSERT_TRUE(pose.ok()) << pose.error().message;
+  EXPECT_EQ(*pose, "pose kind=scan seq=1");
+  Result<std::string> status = client->Request("status", kTimeoutMs);
+  ASSERT_TRUE(status.ok());
+  EXPECT_EQ(*status, "status state=running");
+  Result<std::string> unknown = client->Request("jump", kTimeoutMs);
+  ASSERT_TRUE(unknown.ok());
+  EXPECT_EQ(unknown->rfind("error unknown command", 0), 0U) << *unknown;
+  Result<std::string> saved = client->Request("save-map /tmp/x", kTimeoutMs);
+  ASSERT_TRUE(saved.ok()) << saved.error().message;
+  EXPECT_EQ(*saved, "ok saved=/tmp/x");
+
+  Result<ControlClient> subscriber = ControlClient::Connect(path);
+  ASSERT_TRUE(subscriber.ok());
+  Result<std::string> ack = subscriber->Request("subscribe", kTimeoutMs);
+  ASSERT_TRUE(ack.ok());
+  EXPECT_EQ(*ack, "ok subscribed");
+  thread.broadcast.store(true);
+  for (int i = 0; i < 3; ++i) {
+    Result<std::string> line = subscriber->ReadLine(kTimeoutMs);
+    ASSERT_TRUE(line.ok()) << line.error().message;
+    EXPECT_EQ(*line, "pose kind=odometry seq=2");
+  }
+}
+
+TEST(ControlSocket, RefusesClientsBeyondTheLimit) {
+  testing::TempDir dir;
+  const std::string path = dir.File("s.sock");
+  auto server = ControlServer::Listen(path, 0600, 1);
+  ASSERT_TRUE(server.ok());
+  ServerThread thread(std::move(*server));
+  Result<ControlClient> first = ControlClient::Connect(path);
+  ASSERT_TRUE(first.ok());
+  ASSERT_TRUE(first->Request("pose", kTimeoutMs).ok());  // accepted
+  Result<ControlClient> second = ControlClient::Connect(path);
+  ASSERT_TRUE(second.ok());
+  Result<std::string> refused = second->ReadLine(kTimeoutMs);
+  ASSERT_TRUE(refused.ok());
+  EXPECT_EQ(*refused, "error too many clients");
+}
+
+TEST(ControlSocket, ReplacesAStaleSocketButNotAFile) {
+  testing::TempDir dir;
+  const std::string path = dir.File("s.sock");
+  {
+    // What a killed daemon leaves: a bound socket file nobody listens on.
+    const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+    sockaddr_un address{};
+    address.sun_family = AF_UNIX;
+    std::snprintf(address.sun_path, sizeof address.sun_path, "%s", path.c_str());
+    ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address), 0);
+    ::close(fd);
+  }
+  auto again = ControlServer::Listen(path, 0600, 1);
+  EXPECT_TRUE(again.ok()) << again.error().message;
+
+  const std::string file = dir.File("not-a-socket");
+  std::ofstream(file) << "keep me";
+  auto refused = ControlServer::Listen(file, 0600, 1);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("not a socket"), std::string::npos);
+}
+
+TEST(ControlSocket, ClientReportsAMissingDaemon) {
+  testing::TempDir dir;
+  Result<ControlClient> client = ControlClient::Connect(dir.File("none.sock"));
+  ASSERT_FALSE(client.ok());
+  EXPECT_NE(client.error().message.find("is doa-slamd running?"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace doa::daemon
