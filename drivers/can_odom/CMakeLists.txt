@@ -1,4 +1,5 @@
-#CAN wheel odometry : pure frame codecs, candump log I / O and the integrator; SocketCAN and the
-#replay frame source live in a separate library so the codecs have no system dependencies.
-doa_library(NAME doa_can_odom SOURCES agilex_frames.cc agilex_protocol.cc candump_log
-                .cc wheel_odometry.cc PUBLIC_DEPS doa::common)
+# CAN wheel odometry: pure frame codecs, candump log I/O and the integrator; SocketCAN and the
+# replay frame source live in a separate library so the codecs have no system dependencies.
+doa_library(NAME doa_can_odom
+  SOURCES agilex_frames.cc agilex_protocol.cc candump_log.cc wheel_odometry.cc
+  PUBLIC_DEPS doa::common)
