@@ -7,13 +7,14 @@ WERROR := $(if $(filter true 1 yes,$(CI)),ON,OFF)
 STAGE := ./toolchain/stage
 FUZZ_SECONDS ?= 20
 
-.PHONY: help deps demo test test-native test-aarch64 test-fuzz test-board test-asan test-tsan \
+.PHONY: help deps demo test test-native test-aarch64 test-fuzz test-board board-budgets test-asan test-tsan \
         test-sanitizers build build-aarch64 bench fuzz format format-check tidy package train clean
 
 help:
 	@echo "make demo          install deps, build, run the demo (simulated corridor + office, ATE table)"
 	@echo "make test          install deps, build native + aarch64, run every test (native, qemu, fuzz smoke, board)"
 	@echo "make bench         run the benchmarks (native release build)"
+	@echo "make board-budgets instruction counts per call on the emulated Cortex-A72 (qemu -icount)"
 	@echo "make test-asan     tests under AddressSanitizer + UBSan;  make test-tsan: under ThreadSanitizer"
 	@echo "make fuzz          run every fuzzer longer (FUZZ_SECONDS=$(FUZZ_SECONDS) each by default x10)"
 	@echo "make format        clang-format the tree;  make format-check: fail on unformatted files"
@@ -75,6 +76,10 @@ fuzz: build-fuzz
 
 test-board: build-aarch64 build-release
 	@./tests/board/run-board-test
+
+# Instruction counts per call on the emulated Cortex-A72 (-icount shift=0): tests/board/README.md.
+board-budgets: build-aarch64 build-release
+	@./tests/board/run-budgets
 
 test-asan: deps build-asan
 	@ctest --preset asan
