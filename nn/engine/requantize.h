@@ -80,11 +80,11 @@ constexpr double ConstexprExp(double x) {
   return sum;
 }
 
-// Sigmoid at z = -8 + k/16, k = 0..256, in Q15 (rounded to nearest).
-constexpr std::array<std::int32_t, 257> MakeSigmoidTable() {
-  std::array<std::int32_t, 257> table{};
-  for (int k = 0; k <= 256; ++k) {
-    const double z = -8.0 + k / 16.0;
+// Sigmoid at z = -8 + k/32, k = 0..512, in Q15 (rounded to nearest).
+constexpr std::array<std::int32_t, 513> MakeSigmoidTable() {
+  std::array<std::int32_t, 513> table{};
+  for (int k = 0; k <= 512; ++k) {
+    const double z = -8.0 + k / 32.0;
     const double s = 1.0 / (1.0 + ConstexprExp(-z));
     table[static_cast<std::size_t>(k)] = static_cast<std::int32_t>(s * kProbabilityOne + 0.5);
   }
@@ -93,20 +93,20 @@ constexpr std::array<std::int32_t, 257> MakeSigmoidTable() {
 
 }  // namespace internal
 
-inline constexpr std::array<std::int32_t, 257> kSigmoidTableQ15 = internal::MakeSigmoidTable();
+inline constexpr std::array<std::int32_t, 513> kSigmoidTableQ15 = internal::MakeSigmoidTable();
 
-// sigmoid(z / 4096) · 32768 by the table and linear interpolation between its 1/16 steps
-// (interpolation error ≤ h²/8 · max|σ''| ≈ 5e-5); saturates outside [-8, 8].
+// sigmoid(z / 4096) · 32768 by the table and linear interpolation between its 1/32 steps
+// (interpolation error ≤ h²/8 · max|σ''| ≈ 1.2e-5, under half an LSB); saturates outside ±8.
 inline std::int32_t SigmoidQ15(std::int32_t z_q12) noexcept {
   constexpr std::int32_t kRange = 8 << kLogitFractionBits;  // ±8.0
   const std::int32_t z = z_q12 < -kRange ? -kRange : (z_q12 > kRange ? kRange : z_q12);
-  const auto u = static_cast<std::uint32_t>(z + kRange);  // [0, 65536], 256 per table step
-  const std::uint32_t index = u >> 8;
-  if (index >= 256) return kSigmoidTableQ15[256];
+  const auto u = static_cast<std::uint32_t>(z + kRange);  // [0, 65536], 128 per table step
+  const std::uint32_t index = u >> 7;
+  if (index >= 512) return kSigmoidTableQ15[512];
   const std::int32_t low = kSigmoidTableQ15[index];
   const std::int32_t high = kSigmoidTableQ15[index + 1];
-  const auto fraction = static_cast<std::int32_t>(u & 255U);
-  return low + (((high - low) * fraction + 128) >> 8);
+  const auto fraction = static_cast<std::int32_t>(u & 127U);
+  return low + (((high - low) * fraction + 64) >> 7);
 }
 
 }  // namespace doa::nn
