@@ -9,3 +9,9 @@ doa_test(NAME can_odom_protocol_test
 doa_test(NAME m10p_decoder_test
   SOURCES m10p_parser_test.cc scan_assembler_test.cc
   DEPS doa::m10p)
+doa_test(NAME m10p_sources_test
+  SOURCES byte_sources_test.cc replay_byte_source_test.cc
+  DEPS doa::m10p_io doa::m10p_serial Threads::Threads)
+doa_test(NAME can_odom_sources_test
+  SOURCES can_sources_test.cc
+  DEPS doa::can_odom_io Threads::Threads)
