@@ -2,7 +2,9 @@
 doa_test(NAME nn_test SOURCES doaw_test.cc engine_test.cc golden_test.cc test_support.cc
          DEPS doa::nn)
 # Own binary: it replaces the global operator new.
-doa_test(NAME nn_alloc_test SOURCES alloc_test.cc test_support.cc DEPS doa::nn)
+doa_test(NAME nn_alloc_test SOURCES alloc_test.cc test_support.cc DEPS doa::nn_factor_source)
+doa_test(NAME nn_factor_source_test SOURCES factor_source_test.cc test_support.cc
+         DEPS doa::nn_factor_source)
 if(DOA_HAVE_TORCH)
   doa_test(NAME nn_golden_regen_test SOURCES golden_regen_test.cc test_support.cc
            DEPS doa::torch_model)

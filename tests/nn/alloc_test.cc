@@ -10,6 +10,7 @@
 #include "nn/engine/fixed_engine.h"
 #include "nn/engine/float_engine.h"
 #include "nn/engine/quantize.h"
+#include "nn/factor_source/network_source.h"
 #include "tests/nn/test_support.h"
 
 namespace {
@@ -82,6 +83,33 @@ TEST(AllocationTest, NoAllocationAcrossThousandInferences) {
   for (int i = 0; i < 1000; ++i) step(i);
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_GT(sum, 0.0F);
+}
+
+TEST(AllocationTest, NetworkSourceDoesNotAllocatePerUpdate) {
+  std::mt19937 prng(42);
+  const std::vector<TokenPair> samples = testing::RandomTokenPairs(prng, 8);
+  const std::unique_ptr<NetworkWeights> weights = testing::RandomNetwork(prng, samples);
+  std::vector<slam::ParticleRecord> particles(kParticles);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  for (const EngineKind engine : {EngineKind::kFloat, EngineKind::kFixed}) {
+    Result<std::unique_ptr<NetworkSource>> source =
+        NetworkSource::FromWeights(*weights, engine, KernelKind::kOptimized);
+    ASSERT_TRUE(source.ok());
+    slam::UpdateRecord update;
+    update.particles = particles;
+    double sum = 0.0;
+    long before = 0;
+    for (int i = 0; i < 1010; ++i) {
+      if (i == 10) before = g_allocations.load();  // after warm-up
+      for (slam::ParticleRecord& p : particles) {
+        p.motion_pose = {0.1 * unit(prng), 0.1 * unit(prng), 0.01 * unit(prng)};
+        p.matched_pose = {p.motion_pose.x_m + 0.05, p.motion_pose.y_m, p.motion_pose.yaw_rad};
+      }
+      sum += (*source)->FactorFor(update);
+    }
+    EXPECT_EQ(g_allocations.load() - before, 0);
+    EXPECT_GT(sum, 0.0);
+  }
 }
 
 }  // namespace
