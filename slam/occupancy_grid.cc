@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 namespace doa::slam {
 
@@ -135,9 +136,8 @@ void OccupancyGrid::EnsureWindow(const TileWindow& window) {
   window_ = window;
 }
 
-Cell& OccupancyGrid::MutableCell(int ix, int iy) {
-  const std::size_t index = window_.Index(ix >> kTileShift, iy >> kTileShift);
-  Tile*& tile = tiles_[index];
+Tile* OccupancyGrid::MutableTile(int tx, int ty) {
+  Tile*& tile = tiles_[window_.Index(tx, ty)];
   if (tile == nullptr) {
     tile = pool_->Acquire();
   } else if (tile->refs > 1) {
@@ -145,16 +145,37 @@ Cell& OccupancyGrid::MutableCell(int ix, int iy) {
     pool_->Release(tile);
     tile = copy;
   }
-  return tile->cells[static_cast<std::size_t>(((iy & kTileMask) << kTileShift) | (ix & kTileMask))];
+  return tile;
 }
 
-void OccupancyGrid::Touch(Cell& cell) {
-  if (cell.visits == 0xFFFF) {
-    // Halving both keeps the occupancy ratio; the mean stays as it is.
-    cell.visits = static_cast<std::uint16_t>(cell.visits / 2);
-    cell.hits = static_cast<std::uint16_t>(cell.hits / 2);
+void OccupancyGrid::AddVisitsAlongRay(int x0, int y0, int x1, int y1) {
+  const int dx = std::abs(x1 - x0);
+  const int dy = -std::abs(y1 - y0);
+  const int sx = x0 < x1 ? 1 : -1;
+  const int sy = y0 < y1 ? 1 : -1;
+  int err = dx + dy;
+  int x = x0;
+  int y = y0;
+  int tile_x = x >> kTileShift;
+  int tile_y = y >> kTileShift;
+  Tile* tile = nullptr;
+  while (x != x1 || y != y1) {
+    if (tile == nullptr || (x >> kTileShift) != tile_x || (y >> kTileShift) != tile_y) {
+      tile_x = x >> kTileShift;
+      tile_y = y >> kTileShift;
+      tile = MutableTile(tile_x, tile_y);
+    }
+    Touch(tile->cells[LocalIndex(x, y)]);
+    const int e2 = 2 * err;
+    if (e2 >= dy) {
+      err += dy;
+      x += sx;
+    }
+    if (e2 <= dx) {
+      err += dx;
+      y += sy;
+    }
   }
-  ++cell.visits;
 }
 
 void OccupancyGrid::AddHit(int ix, int iy, double x_m, double y_m) {

@@ -1,4 +1,4 @@
-// One particle's occupancy map: square tiles of 32×32 cells shared copy-on-write between
+// One particle's occupancy map: square tiles of 16×16 cells shared copy-on-write between
 // particles (a resampled copy shares every tile with its parent; a tile is cloned only when one
 // of its owners writes to it), so memory grows with the area that particles disagree on, not
 // with particles × map size. Tiles come from a pool and are recycled, so after warm-up writing
@@ -28,7 +28,7 @@ struct Cell {
   bool IsFreeOrUnknown() const { return visits == 0 || 10U * hits < visits; }
 };
 
-inline constexpr int kTileShift = 5;
+inline constexpr int kTileShift = 4;
 inline constexpr int kTileSize = 1 << kTileShift;  // cells per tile side
 inline constexpr int kTileMask = kTileSize - 1;
 
@@ -110,6 +110,16 @@ class OccupancyGrid {
     return tile
         ->cells[static_cast<std::size_t>(((iy & kTileMask) << kTileShift) | (ix & kTileMask))];
   }
+  // The tile holding a cell, nullptr when unknown; with LocalIndex() a fast path for lookups
+  // that stay inside one tile.
+  const Tile* TileFor(int ix, int iy) const {
+    const int tx = ix >> kTileShift;
+    const int ty = iy >> kTileShift;
+    return window_.Contains(tx, ty) ? tiles_[window_.Index(tx, ty)] : nullptr;
+  }
+  static std::size_t LocalIndex(int ix, int iy) {
+    return static_cast<std::size_t>(((iy & kTileMask) << kTileShift) | (ix & kTileMask));
+  }
   // Mean hit point of a cell, world metres.
   double MeanX(int ix, const Cell& cell) const {
     return CellCentre(ix) + static_cast<double>(cell.mean_dx) * mean_unit_m_;
@@ -128,6 +138,9 @@ class OccupancyGrid {
   // Write access (clones a shared tile first, creates a missing one). The window must already
   // contain the cell (EnsureWindow).
   void AddVisit(int ix, int iy) { Touch(MutableCell(ix, iy)); }
+  // A visit for every cell of the Bresenham line from (x0, y0) to (x1, y1) except the last
+  // (GMapping's gridLine minus its end point), fetching each tile once per run of cells in it.
+  void AddVisitsAlongRay(int x0, int y0, int x1, int y1);
   void AddHit(int ix, int iy, double x_m, double y_m);
 
   // How many tiles this grid points at, and how many of them it shares with another grid.
@@ -145,8 +158,18 @@ class OccupancyGrid {
   static constexpr int kIndexBiasInt = 1048576;
   static const Cell kUnknown;
 
-  Cell& MutableCell(int ix, int iy);
-  static void Touch(Cell& cell);
+  Cell& MutableCell(int ix, int iy) {
+    return MutableTile(ix >> kTileShift, iy >> kTileShift)->cells[LocalIndex(ix, iy)];
+  }
+  Tile* MutableTile(int tx, int ty);
+  static void Touch(Cell& cell) {
+    if (cell.visits == 0xFFFF) {
+      // Halving both keeps the occupancy ratio; the mean stays as it is.
+      cell.visits = static_cast<std::uint16_t>(cell.visits / 2);
+      cell.hits = static_cast<std::uint16_t>(cell.hits / 2);
+    }
+    ++cell.visits;
+  }
   void ReleaseAll();
 
   TilePool* pool_;

@@ -6,6 +6,34 @@
 
 namespace doa::slam {
 
+namespace {
+
+// exp(−t) for the score's arguments t = d²/σ ≥ 0, which are small (d is at most about two
+// cells): a table over t ∈ [0, 1] with linear interpolation, within 3e-8 of std::exp and much
+// cheaper than a libm call; larger t goes to std::exp.
+constexpr int kExpTableSteps = 2048;
+
+struct ExpTable {
+  ExpTable() {
+    for (int i = 0; i <= kExpTableSteps + 1; ++i) {
+      values[static_cast<std::size_t>(i)] = std::exp(-static_cast<double>(i) / kExpTableSteps);
+    }
+  }
+  double ExpOfNegative(double t) const {
+    const double u = t * kExpTableSteps;
+    if (!(u < kExpTableSteps)) return std::exp(-t);
+    const int i = static_cast<int>(u);
+    const double f = u - static_cast<double>(i);
+    const double lo = values[static_cast<std::size_t>(i)];
+    return lo + f * (values[static_cast<std::size_t>(i) + 1] - lo);
+  }
+  std::array<double, kExpTableSteps + 2> values{};
+};
+
+const ExpTable kExp;
+
+}  // namespace
+
 RangeLimits ResolveRangeLimits(const FilterConfig& config, const LaserScan& scan) {
   RangeLimits limits;
   limits.max_range_m =
@@ -63,21 +91,35 @@ ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet
     const int ofx = map.CellIndex(fx) - ihx;
     const int ofy = map.CellIndex(fy) - ihy;
     double best_d2 = std::numeric_limits<double>::infinity();
-    for (int dy = -k; dy <= k; ++dy) {
-      for (int dx = -k; dx <= k; ++dx) {
-        const int ix = ihx + dx;
-        const int iy = ihy + dy;
-        const Cell& cell = map.At(ix, iy);
-        if (!cell.IsOccupied()) continue;
-        if (!map.At(ix + ofx, iy + ofy).IsFreeOrUnknown()) continue;
-        const double mx = hx - map.MeanX(ix, cell);
-        const double my = hy - map.MeanY(iy, cell);
-        best_d2 = std::min(best_d2, mx * mx + my * my);
+    auto consider = [&](int ix, int iy, const Cell& cell) {
+      if (!cell.IsOccupied()) return;
+      if (!map.At(ix + ofx, iy + ofy).IsFreeOrUnknown()) return;
+      const double mx = hx - map.MeanX(ix, cell);
+      const double my = hy - map.MeanY(iy, cell);
+      best_d2 = std::min(best_d2, mx * mx + my * my);
+    };
+    const int lx = ihx & kTileMask;
+    const int ly = ihy & kTileMask;
+    if (lx >= k && lx < kTileSize - k && ly >= k && ly < kTileSize - k) {
+      // The whole search window is inside one tile: one tile lookup instead of (2k+1)².
+      const Tile* tile = map.TileFor(ihx, ihy);
+      if (tile != nullptr) {
+        for (int dy = -k; dy <= k; ++dy) {
+          for (int dx = -k; dx <= k; ++dx) {
+            const int ix = ihx + dx;
+            const int iy = ihy + dy;
+            consider(ix, iy, tile->cells[OccupancyGrid::LocalIndex(ix, iy)]);
+          }
+        }
+      }
+    } else {
+      for (int dy = -k; dy <= k; ++dy) {
+        for (int dx = -k; dx <= k; ++dx) consider(ihx + dx, ihy + dy, map.At(ihx + dx, ihy + dy));
       }
     }
     const bool found = best_d2 < std::numeric_limits<double>::infinity();
     if (found) {
-      result.score += std::exp(-best_d2 * inv_sigma_);
+      result.score += kExp.ExpOfNegative(best_d2 * inv_sigma_);
       ++result.matched;
     }
     if constexpr (kWithLikelihood) {
@@ -109,11 +151,15 @@ double ScanMatcher::Optimize(const OccupancyGrid& map, const BeamSet& beams, con
   double ldelta = config_.lstep_m;
   double adelta = config_.astep_rad;
   int refinement = 0;
+  // After a round that moved, the move back to where it came from scores the old (lower) score
+  // and cannot be taken: skipping it changes nothing but saves one evaluation in six.
+  int skip = -1;
   do {
     if (best_score >= current_score) {
       ++refinement;
       ldelta *= 0.5;
       adelta *= 0.5;
+      skip = -1;
     }
     best_score = current_score;
     Pose2D best_local = current;
@@ -125,14 +171,19 @@ double ScanMatcher::Optimize(const OccupancyGrid& map, const BeamSet& beams, con
         {current.x_m, current.y_m, current.yaw_rad + adelta},
         {current.x_m, current.y_m, current.yaw_rad - adelta},
     };
-    for (const Pose2D& move : moves) {
-      const double score = Score(map, beams, move);
+    int taken = -1;
+    for (int m = 0; m < 6; ++m) {
+      if (m == skip) continue;
+      const double score = Score(map, beams, moves[m]);
       ++count;
       if (score > current_score) {
         current_score = score;
-        best_local = move;
+        best_local = moves[m];
+        taken = m;
       }
     }
+    // Moves come in opposite pairs (0, 1), (2, 3), (4, 5).
+    skip = taken >= 0 ? (taken ^ 1) : -1;
     current = best_local;
   } while (current_score > best_score || refinement < config_.iterations);
   current.yaw_rad = NormalizeAngleRad(current.yaw_rad);

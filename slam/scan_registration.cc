@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 
 namespace doa::slam {
 
@@ -35,33 +34,6 @@ void PrepareRegistrationBeams(const LaserScan& scan, const RangeLimits& limits,
   }
 }
 
-namespace {
-
-// Bresenham from (x0, y0) to (x1, y1): a visit for every cell but the last.
-void TraceFree(OccupancyGrid& map, int x0, int y0, int x1, int y1) {
-  const int dx = std::abs(x1 - x0);
-  const int dy = -std::abs(y1 - y0);
-  const int sx = x0 < x1 ? 1 : -1;
-  const int sy = y0 < y1 ? 1 : -1;
-  int err = dx + dy;
-  int x = x0;
-  int y = y0;
-  while (x != x1 || y != y1) {
-    map.AddVisit(x, y);
-    const int e2 = 2 * err;
-    if (e2 >= dy) {
-      err += dy;
-      x += sx;
-    }
-    if (e2 <= dx) {
-      err += dx;
-      y += sy;
-    }
-  }
-}
-
-}  // namespace
-
 void RegisterScan(OccupancyGrid& map, const RegistrationBeams& beams, const Pose2D& laser_pose) {
   const int lx = map.CellIndex(laser_pose.x_m);
   const int ly = map.CellIndex(laser_pose.y_m);
@@ -75,7 +47,7 @@ void RegisterScan(OccupancyGrid& map, const RegistrationBeams& beams, const Pose
     const double ey = laser_pose.y_m + s * beams.end_x[b] + c * beams.end_y[b];
     const int ix = map.CellIndex(ex);
     const int iy = map.CellIndex(ey);
-    TraceFree(map, lx, ly, ix, iy);
+    map.AddVisitsAlongRay(lx, ly, ix, iy);
     if (beams.hit[b]) map.AddHit(ix, iy, ex, ey);
   }
 }

@@ -1,0 +1,181 @@
+#include "slam/particle_filter.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "common/monotonic_clock.h"
+#include "slam/fusion.h"
+#include "tests/slam/synthetic_world.h"
+
+namespace doa::slam {
+namespace {
+
+using testing::MakeScan;
+using testing::RoomWorld;
+
+// A small loop in the room; odometry drifts (scaled 3 % and a yaw bias) so matching matters.
+struct Drive {
+  std::vector<Pose2D> truth;
+  std::vector<Pose2D> odometry;
+  std::vector<LaserScan> scans;
+};
+
+Drive MakeDrive(int steps) {
+  Drive d;
+  std::mt19937 prng(42);
+  const auto world = RoomWorld();
+  Pose2D odom{0.0, -1.5, 0.0};
+  Pose2D truth = odom;
+  for (int i = 0; i < steps; ++i) {
+    const double t = static_cast<double>(i) / steps;
+    const Pose2D step{0.08, 0.0, 2.0 * std::numbers::pi / steps * (t < 0.1 ? 0.0 : 1.1)};
+    if (i > 0) {
+      truth = Compose(truth, step);
+      odom = Compose(odom, {step.x_m * 1.03, 0.0, step.yaw_rad + 0.004});
+    }
+    d.truth.push_back(truth);
+    d.odometry.push_back(odom);
+    d.scans.push_back(MakeScan(world, truth, 180, std::numbers::pi, 0.01, &prng,
+                               static_cast<std::int64_t>(i) * 100'000'000));
+  }
+  return d;
+}
+
+FilterConfig SmallConfig() {
+  FilterConfig c;
+  c.particles = 8;
+  c.linear_update_m = 0.2;
+  c.angular_update_rad = 0.2;
+  return c;
+}
+
+Trajectory RunFilter(const Drive& d, const FilterConfig& config, std::uint64_t seed,
+                     DegeneracySource& source) {
+  ParticleFilter filter(config, seed);
+  for (std::size_t i = 0; i < d.scans.size(); ++i) {
+    filter.ProcessReading(d.scans[i], d.odometry[i], source);
+  }
+  return filter.BestTrajectory();
+}
+
+TEST(ParticleFilter, TracksTheDriveBetterThanOdometry) {
+  const Drive d = MakeDrive(60);
+  OffSource off;
+  const Trajectory t = RunFilter(d, SmallConfig(), 42, off);
+  ASSERT_EQ(t.size(), d.scans.size());
+  // Relative to the start (the filter's frame is the first odometry pose = the first truth).
+  const Pose2D end_truth = d.truth.back();
+  const double filter_error =
+      std::hypot(t.back().pose.x_m - end_truth.x_m, t.back().pose.y_m - end_truth.y_m);
+  const double odom_error =
+      std::hypot(d.odometry.back().x_m - end_truth.x_m, d.odometry.back().y_m - end_truth.y_m);
+  EXPECT_LT(filter_error, 0.1) << "odometry error " << odom_error;
+  EXPECT_LT(filter_error, 0.5 * odom_error);
+}
+
+TEST(ParticleFilter, SameSeedSameTrajectoryAnyWorkerCount) {
+  const Drive d = MakeDrive(40);
+  OffSource off;
+  FilterConfig config = SmallConfig();
+  const Trajectory a = RunFilter(d, config, 7, off);
+  const Trajectory b = RunFilter(d, config, 7, off);
+  config.worker_threads = 3;
+  const Trajectory c = RunFilter(d, config, 7, off);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.size(), c.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].pose, b[i].pose) << i;
+    EXPECT_EQ(a[i].pose, c[i].pose) << i;  // bit-identical with workers
+  }
+  const Trajectory other = RunFilter(d, SmallConfig(), 8, off);
+  bool differs = false;
+  for (std::size_t i = 0; i < a.size(); ++i) differs = differs || !(a[i].pose == other[i].pose);
+  EXPECT_TRUE(differs) << "a different seed should give a different sample path";
+}
+
+TEST(ParticleFilter, TwoPhaseUpdateExposesMotionAndMatchedClouds) {
+  const Drive d = MakeDrive(30);
+  ParticleFilter filter(SmallConfig(), 1);
+  EXPECT_FALSE(filter.AddReading(d.scans[0], d.odometry[0]));  // first scan: registration only
+  int updates = 0;
+  for (std::size_t i = 1; i < d.scans.size(); ++i) {
+    if (!filter.AddReading(d.scans[i], d.odometry[i])) continue;
+    ASSERT_TRUE(filter.HasPendingUpdate());
+    const UpdateRecord& r = filter.PendingUpdate();
+    EXPECT_EQ(r.particles.size(), 8U);
+    EXPECT_EQ(r.update_index, static_cast<std::uint64_t>(updates));
+    EXPECT_EQ(r.reading_index, i);
+    EXPECT_GT(r.beams_used, 100U);
+    const CloudCentroids c = ComputeCentroids(r.particles);
+    EXPECT_NEAR(c.g_u.x(), r.g_u.x(), 1e-12);
+    for (const ParticleRecord& p : r.particles) EXPECT_GT(p.match_score, 50.0);
+    const UpdateOutcome out = filter.CompleteUpdate(0.0);
+    EXPECT_FALSE(filter.HasPendingUpdate());
+    EXPECT_EQ(out.chosen_poses.size(), 8U);
+    EXPECT_EQ(out.fused_chosen, 0U);
+    EXPECT_GE(out.neff, 1.0);
+    EXPECT_LE(out.neff, 8.0 + 1e-9);
+    for (std::size_t k = 0; k < 8; ++k) EXPECT_EQ(out.chosen_poses[k], r.particles[k].matched_pose);
+    ++updates;
+  }
+  EXPECT_GT(updates, 5);
+  EXPECT_EQ(filter.Stats().updates, static_cast<std::uint64_t>(updates));
+}
+
+TEST(ParticleFilter, ZeroFactorIsExactlyOff) {
+  const Drive d = MakeDrive(40);
+  OffSource off;
+  struct Zero final : DegeneracySource {
+    double FactorFor(const UpdateRecord&) override { return 0.0; }
+    std::string_view Name() const override { return "zero"; }
+  } zero;
+  const Trajectory a = RunFilter(d, SmallConfig(), 3, off);
+  const Trajectory b = RunFilter(d, SmallConfig(), 3, zero);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].pose, b[i].pose);
+}
+
+TEST(ParticleFilter, FullFactorOnlyTakesFusedPosesThatScoreBetter) {
+  const Drive d = MakeDrive(30);
+  ParticleFilter filter(SmallConfig(), 5);
+  for (std::size_t i = 0; i < d.scans.size(); ++i) {
+    if (!filter.AddReading(d.scans[i], d.odometry[i])) continue;
+    const UpdateRecord& r = filter.PendingUpdate();
+    std::vector<ParticleRecord> before(r.particles.begin(), r.particles.end());
+    const Eigen::Vector2d shift = r.g_u - r.g_z;
+    const UpdateOutcome out = filter.CompleteUpdate(1.0);
+    EXPECT_NEAR((out.g_c - r.g_u).norm(), 0.0, 1e-9);  // a = 1: g_c = g_u (eq. 12)
+    for (std::size_t k = 0; k < before.size(); ++k) {
+      const Pose2D& z = before[k].matched_pose;
+      const Pose2D c{z.x_m + shift.x(), z.y_m + shift.y(), z.yaw_rad};
+      EXPECT_TRUE(out.chosen_poses[k] == z || out.chosen_poses[k] == c);
+    }
+  }
+}
+
+TEST(ParticleFilter, OnePosePerReadingAndBackwardStampsCounted) {
+  Drive d = MakeDrive(20);
+  std::swap(d.scans[5].first_stamp_ns, d.scans[6].first_stamp_ns);
+  ParticleFilter filter(SmallConfig(), 1);
+  OffSource off;
+  for (std::size_t i = 0; i < d.scans.size(); ++i) {
+    filter.ProcessReading(d.scans[i], d.odometry[i], off);
+  }
+  const Trajectory t = filter.BestTrajectory();
+  ASSERT_EQ(t.size(), 20U);
+  EXPECT_EQ(filter.Stats().stamps_backwards, 1U);
+  EXPECT_EQ(t[5].stamp_s, NsToSeconds(d.scans[5].first_stamp_ns));
+}
+
+TEST(ParticleFilter, CreateRejectsBadConfig) {
+  FilterConfig c;
+  c.matcher.sigma = -1.0;
+  auto f = ParticleFilter::Create(c, 1);
+  ASSERT_FALSE(f.ok());
+  EXPECT_NE(f.error().message.find("matcher.sigma"), std::string::npos) << f.error().message;
+}
+
+}  // namespace
+}  // namespace doa::slam
