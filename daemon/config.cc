@@ -2,16 +2,16 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
+#include <cstdint>
 #include <fstream>
-#include <numbers>
 #include <sstream>
 
 #include "daemon/config_table.h"
+#include "slam/filter_config_toml.h"
 
 namespace doa::daemon {
 namespace {
-
-constexpr double kPi = std::numbers::pi;
 
 void ReadLidar(ConfigTable& t, LidarConfig& c) {
   t.Choice("source", c.source, {"serial", "fd"});
@@ -24,11 +24,10 @@ void ReadLidar(ConfigTable& t, LidarConfig& c) {
   t.Float("max_range_m", c.max_range_m, 0.01, 100.0);
   if (c.max_range_m <= c.min_range_m) t.Fail("max_range_m", "must be larger than min_range_m");
   t.Bool("high_reflection_mode", c.high_reflection_mode);
+  t.Bool("apply_device_angle_correction", c.apply_device_angle_correction);
+  t.Int("min_beams_per_scan", c.min_beams_per_scan, 1, 2048);
   t.Int("read_timeout_ms", c.read_timeout_ms, 1, 1000);
   t.Double("silence_timeout_s", c.silence_timeout_s, 0.05, 60.0);
-  t.Double("reopen_min_s", c.reopen_min_s, 0.01, 60.0);
-  t.Double("reopen_max_s", c.reopen_max_s, 0.01, 600.0);
-  if (c.reopen_max_s < c.reopen_min_s) t.Fail("reopen_max_s", "must be >= reopen_min_s");
 }
 
 void ReadOdometry(ConfigTable& t, OdometryConfig& c) {
@@ -36,14 +35,18 @@ void ReadOdometry(ConfigTable& t, OdometryConfig& c) {
   t.String("interface", c.interface);
   t.String("candump_path", c.candump_path);
   t.Choice("candump_pace", c.candump_pace, {"real-time", "as-fast-as-possible"});
+  t.Int("candump_start_mono_ns", c.candump_start_mono_ns, 0, INT64_MAX);
+  t.Int("candump_origin_ns", c.candump_origin_ns, -1, INT64_MAX);
   if (c.source == "candump" && c.candump_path.empty()) {
     t.Fail("candump_path", "must be set when source = \"candump\"");
   }
   if (c.source == "socketcan" && (c.interface.empty() || c.interface.size() > 15)) {
     t.Fail("interface", "must be a network interface name of 1 to 15 characters");
   }
-  t.Double("track_width_m", c.track_width_m, 0.05, 5.0);
-  t.Double("max_step_m", c.max_step_m, 0.001, 100.0);
+  t.Double("effective_track_width_m", c.effective_track_width_m, 0.05, 10.0);
+  t.Double("left_scale", c.left_scale, 0.5, 2.0);
+  t.Double("right_scale", c.right_scale, 0.5, 2.0);
+  t.Double("max_wheel_speed_mps", c.max_wheel_speed_mps, 0.1, 50.0);
   t.Int("read_timeout_ms", c.read_timeout_ms, 1, 1000);
   t.Double("silence_timeout_s", c.silence_timeout_s, 0.02, 60.0);
 }
@@ -62,74 +65,12 @@ void ReadQueues(ConfigTable& t, QueueConfig& c) {
   t.Choice("odometry_full", c.odometry_full, {"drop-oldest", "drop-newest"});
 }
 
-void ReadMotion(ConfigTable& t, slam::MotionNoise& c) {
-  t.Double("srr", c.srr, 0.0, 10.0);
-  t.Double("srt", c.srt, 0.0, 10.0);
-  t.Double("str", c.str, 0.0, 10.0);
-  t.Double("stt", c.stt, 0.0, 10.0);
-}
-
-void ReadMatcher(ConfigTable& t, slam::MatcherConfig& c) {
-  t.Double("sigma", c.sigma, 1e-6, 10.0);
-  std::int64_t kernel_size = c.kernel_size;
-  t.Int("kernel_size", kernel_size, 0, 10);
-  c.kernel_size = static_cast<int>(kernel_size);
-  t.Double("lstep_m", c.lstep_m, 1e-6, 10.0);
-  t.Double("astep_rad", c.astep_rad, 1e-6, kPi);
-  std::int64_t iterations = c.iterations;
-  t.Int("iterations", iterations, 0, 100);
-  c.iterations = static_cast<int>(iterations);
-  t.Double("lsigma", c.lsigma, 1e-6, 100.0);
-  std::int64_t lskip = c.lskip;
-  t.Int("lskip", lskip, 0, 100);
-  c.lskip = static_cast<int>(lskip);
-  t.Double("minimum_score", c.minimum_score, 0.0, 1e6);
-  std::int64_t beam_step = c.beam_step;
-  t.Int("beam_step", beam_step, 1, 100);
-  c.beam_step = static_cast<int>(beam_step);
-  t.Double("free_cell_ratio", c.free_cell_ratio, 0.0, 10.0);
-  t.Double("hessian_step_m", c.hessian_step_m, 1e-6, 1.0);
-  t.Double("hessian_step_rad", c.hessian_step_rad, 1e-6, 1.0);
-}
-
-void ReadSlam(ConfigTable& t, SlamConfig& c) {
-  slam::FilterConfig& f = c.filter;
-  std::int64_t particles = f.particles;
-  t.Int("particles", particles, 1, 1000);
-  f.particles = static_cast<int>(particles);
-  std::int64_t seed = static_cast<std::int64_t>(c.seed);
-  t.Int("seed", seed, 0, INT64_MAX);
-  c.seed = static_cast<std::uint64_t>(seed);
-  t.Double("delta_m", f.delta_m, 0.005, 1.0);
-  t.Double("max_range_m", f.max_range_m, 0.0, 100.0);
-  t.Double("max_urange_m", f.max_urange_m, 0.0, 100.0);
-  t.Bool("no_return_clears", f.no_return_clears);
-  std::int64_t register_beam_step = f.register_beam_step;
-  t.Int("register_beam_step", register_beam_step, 1, 100);
-  f.register_beam_step = static_cast<int>(register_beam_step);
-  t.Double("linear_update_m", f.linear_update_m, 0.0, 100.0);
-  t.Double("angular_update_rad", f.angular_update_rad, 0.0, 2.0 * kPi);
-  t.Double("temporal_update_s", f.temporal_update_s, -1.0, 3600.0);
-  t.Double("resample_threshold", f.resample_threshold, 0.0, 1.0);
-  t.Double("ogain", f.ogain, 1e-3, 1e3);
-  std::string fusion =
-      f.fusion == slam::FusionMode::kCentroidShift ? "centroid-shift" : "covariance-weighted";
-  t.Choice("fusion", fusion, {"centroid-shift", "covariance-weighted"});
-  f.fusion = fusion == "centroid-shift" ? slam::FusionMode::kCentroidShift
-                                        : slam::FusionMode::kCovarianceWeighted;
-  t.Double("fusion_covariance_floor_m2", f.fusion_covariance_floor_m2, 0.0, 1.0);
-  std::int64_t workers = f.worker_threads;
-  t.Int("worker_threads", workers, 0, 16);
-  f.worker_threads = static_cast<int>(workers);
-  t.Choice("doa", c.doa, {"off", "hessian", "network"});
+void ReadDoa(ConfigTable& t, DoaConfig& c) {
+  t.Choice("source", c.source, {"off", "hessian", "network"});
   t.Double("hessian_threshold", c.hessian_threshold, 0.0, 1.0);
   t.String("weights", c.weights);
   t.Choice("engine", c.engine, {"float", "fixed"});
-  if (c.doa == "network" && c.weights.empty()) t.Fail("weights", "must name a .doaw file");
-  t.Double("laser_x_m", c.laser_mount.x_m, -10.0, 10.0);
-  t.Double("laser_y_m", c.laser_mount.y_m, -10.0, 10.0);
-  t.Double("laser_yaw_rad", c.laser_mount.yaw_rad, -kPi, kPi);
-  f.laser_mount = c.laser_mount;
+  if (c.source == "network" && c.weights.empty()) t.Fail("weights", "must name a .doaw file");
 }
 
 void ReadOutput(ConfigTable& t, OutputConfig& c) {
@@ -172,19 +113,41 @@ void ReadRealtime(ConfigTable& t, RealtimeConfig& c) {
   }
 }
 
-void ReadSlamTables(ConfigTable& t, SlamConfig& c) {
-  ReadSlam(t, c);
-  ConfigTable motion = t.Table("motion");
-  ReadMotion(motion, c.filter.motion);
-  t.Adopt(motion.Finish());
-  ConfigTable matcher = t.Table("matcher");
-  ReadMatcher(matcher, c.filter.matcher);
-  t.Adopt(matcher.Finish());
-}
-
-void ReadService(ConfigTable& t, DaemonConfig& c) {
+void ReadDaemon(ConfigTable& t, DaemonConfig& c) {
+  std::int64_t seed = static_cast<std::int64_t>(c.seed);
+  t.Int("seed", seed, 0, INT64_MAX);
+  c.seed = static_cast<std::uint64_t>(seed);
+  t.Choice("log_level", c.log_level, {"trace", "debug", "info", "warn", "error", "off"});
   t.Double("watchdog_fraction", c.watchdog_fraction, 0.05, 0.9);
   t.Double("shutdown_timeout_s", c.shutdown_timeout_s, 0.1, 600.0);
+}
+
+// The filter's own reader names the key but not its line; find the line of the dotted key it
+// names ("slam.matcher.sigma") in the parsed document and put it where the message starts.
+Error WithLine(const Error& error, const toml::table& document, const std::string& source) {
+  const std::string& message = error.message;
+  const std::size_t start = message.find("slam.");
+  if (start == std::string::npos) return error;
+  std::size_t end = start;
+  while (end < message.size() && (std::isalnum(static_cast<unsigned char>(message[end])) != 0 ||
+                                  message[end] == '_' || message[end] == '.')) {
+    ++end;
+  }
+  const toml::node* found = nullptr;
+  const toml::table* table = &document;
+  std::string_view path(message.data() + start, end - start);
+  while (!path.empty() && table != nullptr) {
+    const std::size_t dot = path.find('.');
+    const toml::node* node = table->get(path.substr(0, dot));
+    if (node == nullptr) break;
+    found = node;
+    table = node->as_table();
+    path = dot == std::string_view::npos ? std::string_view() : path.substr(dot + 1);
+  }
+  if (found == nullptr || found->source().begin.line == 0) return error;
+  std::string rest = message;
+  if (rest.starts_with(source + ": ")) rest.erase(0, source.size() + 2);
+  return Error{fmt::format("{}:{}: {}", source, found->source().begin.line, rest)};
 }
 
 // Reads one named table with `read`, then rejects its unknown keys.
@@ -211,16 +174,14 @@ Result<DaemonConfig> ParseConfig(const std::string& text, const std::string& sou
   ReadSection(root, "odometry", [&](ConfigTable& t) { ReadOdometry(t, config.odometry); });
   ReadSection(root, "sync", [&](ConfigTable& t) { ReadSync(t, config.sync); });
   ReadSection(root, "queues", [&](ConfigTable& t) { ReadQueues(t, config.queues); });
-  ReadSection(root, "slam", [&](ConfigTable& t) { ReadSlamTables(t, config.slam); });
+  ReadSection(root, "doa", [&](ConfigTable& t) { ReadDoa(t, config.doa); });
   ReadSection(root, "output", [&](ConfigTable& t) { ReadOutput(t, config.output); });
   ReadSection(root, "realtime", [&](ConfigTable& t) { ReadRealtime(t, config.realtime); });
-  ReadSection(root, "log", [&](ConfigTable& t) {
-    t.Choice("level", config.log_level, {"trace", "debug", "info", "warn", "error", "off"});
-  });
-  ReadSection(root, "service", [&](ConfigTable& t) { ReadService(t, config); });
+  ReadSection(root, "daemon", [&](ConfigTable& t) { ReadDaemon(t, config); });
+  root.Skip("slam");  // below
   if (Status status = root.Finish(); !status) return status.error();
-  if (Status status = slam::ValidateFilterConfig(config.slam.filter); !status) {
-    return Error{fmt::format("{}: slam: {}", source_name, status.error().message)};
+  if (Status status = slam::ApplyFilterConfigToml(text, source_name, config.filter); !status) {
+    return WithLine(status.error(), document, source_name);
   }
   return config;
 }

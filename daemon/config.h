@@ -6,7 +6,6 @@
 #include <cstdint>
 #include <string>
 
-#include "common/pose2d.h"
 #include "common/result.h"
 #include "slam/filter_config.h"
 
@@ -22,13 +21,15 @@ struct LidarConfig {
   float min_range_m = 0.15F;
   float max_range_m = 25.0F;
   bool high_reflection_mode = false;
+  bool apply_device_angle_correction = false;
+  // Shorter scans (the partial first revolution, fragments around a silence) are dropped.
+  std::int64_t min_beams_per_scan = 100;
   // Longest a read blocks: bounds how fast the thread notices a stop request.
   std::int64_t read_timeout_ms = 50;
   // No complete scan for this long -> "lidar silent": the pose is odometry-only and flagged.
   double silence_timeout_s = 0.5;
-  // The port vanished (USB unplugged): first reopen delay, doubling up to the maximum.
-  double reopen_min_s = 0.1;
-  double reopen_max_s = 2.0;
+
+  friend bool operator==(const LidarConfig&, const LidarConfig&) = default;
 };
 
 struct OdometryConfig {
@@ -37,14 +38,24 @@ struct OdometryConfig {
   std::string candump_path;
   // A candump file is played at the pace of its stamps ("real-time") or as fast as possible.
   std::string candump_pace = "real-time";
-  // Differential drive (protocol doc: Δθ = (Δs_r − Δs_l)/b); skid-steer bases need the
-  // calibrated effective width, larger than the geometric one.
-  double track_width_m = 0.49;
-  // A 0x311 step longer than this between two 20 ms frames is a fault, not motion.
-  double max_step_m = 0.5;
+  // Desk replays through a pty: the CLOCK_MONOTONIC instant at which the log's stamp
+  // `candump_origin_ns` is due (0: when the first frame is read; -1 origin: the first frame's
+  // stamp), so the frames line up with lidar bytes written on the same schedule. Frames are
+  // stamped on receipt, like a live bus.
+  std::int64_t candump_start_mono_ns = 0;
+  std::int64_t candump_origin_ns = -1;
+  // Wheel odometry (drivers/can_odom/wheel_odometry.h): Δθ = (Δs_r − Δs_l)/b with b the
+  // effective track width (skid-steer bases need a calibrated value larger than the geometric
+  // one), per-side scale for the wheel radius, and the speed above which a step is a fault.
+  double effective_track_width_m = 0.5;
+  double left_scale = 1.0;
+  double right_scale = 1.0;
+  double max_wheel_speed_mps = 5.0;
   std::int64_t read_timeout_ms = 50;
   // No odometry for this long -> "odometry silent": scans are held, not processed.
   double silence_timeout_s = 0.2;
+
+  friend bool operator==(const OdometryConfig&, const OdometryConfig&) = default;
 };
 
 struct SyncConfig {
@@ -56,6 +67,8 @@ struct SyncConfig {
   std::string late_odometry = "drop";
   // Longest extrapolation accepted for "extrapolate" and for the odometry-rate pose stream.
   double max_extrapolation_s = 0.5;
+
+  friend bool operator==(const SyncConfig&, const SyncConfig&) = default;
 };
 
 struct QueueConfig {
@@ -63,16 +76,18 @@ struct QueueConfig {
   std::string scan_full = "drop-oldest";
   std::int64_t odometry_capacity = 256;  // samples (5 s at 50 Hz)
   std::string odometry_full = "drop-oldest";
+
+  friend bool operator==(const QueueConfig&, const QueueConfig&) = default;
 };
 
-struct SlamConfig {
-  slam::FilterConfig filter;  // [slam], [slam.motion], [slam.matcher]
-  std::uint64_t seed = 42;
-  std::string doa = "off";  // "off", "hessian" or "network"
+// Where the degeneracy factor a comes from ([doa]); slam/degeneracy_source.h.
+struct DoaConfig {
+  std::string source = "off";  // "off" (a = 0: GMapping), "hessian" or "network"
   double hessian_threshold = 0.7;
   std::string weights = "/usr/share/doa-slamd/models/doa.doaw";
   std::string engine = "float";  // network engine: "float" or "fixed"
-  Pose2D laser_mount;            // copied into filter.laser_mount
+
+  friend bool operator==(const DoaConfig&, const DoaConfig&) = default;
 };
 
 struct OutputConfig {
@@ -89,6 +104,8 @@ struct OutputConfig {
   bool status_log = false;          // append status lines to state_dir/status.log
   // Odometry-extrapolated pose stream rate (the odometry arrives at 50 Hz).
   double odometry_pose_rate_hz = 50.0;
+
+  friend bool operator==(const OutputConfig&, const OutputConfig&) = default;
 };
 
 // One thread's scheduling: SCHED_FIFO at `priority` or SCHED_OTHER, optionally pinned.
@@ -96,6 +113,8 @@ struct ThreadSettings {
   std::string policy = "other";  // "fifo" or "other"
   std::int64_t priority = 0;     // 1..99 for "fifo", 0 for "other"
   std::int64_t cpu = -1;         // -1: not pinned
+
+  friend bool operator==(const ThreadSettings&, const ThreadSettings&) = default;
 };
 
 struct RealtimeConfig {
@@ -106,6 +125,8 @@ struct RealtimeConfig {
   ThreadSettings odometry{"fifo", 75, 1};
   ThreadSettings slam{"fifo", 50, 3};
   ThreadSettings io{"other", 0, 0};
+
+  friend bool operator==(const RealtimeConfig&, const RealtimeConfig&) = default;
 };
 
 struct DaemonConfig {
@@ -113,10 +134,15 @@ struct DaemonConfig {
   OdometryConfig odometry;
   SyncConfig sync;
   QueueConfig queues;
-  SlamConfig slam;
+  // [slam], [slam.motion], [slam.matcher], [slam.laser]: read by slam/filter_config_toml.h, so
+  // the same file also configures doa-offline --config.
+  slam::FilterConfig filter;
+  DoaConfig doa;
   OutputConfig output;
   RealtimeConfig realtime;
-  std::string log_level = "info";   // [log] level: trace, debug, info, warn, error
+  // [daemon]
+  std::uint64_t seed = 42;          // the particle filter's seed
+  std::string log_level = "info";   // trace, debug, info, warn, error, off
   double watchdog_fraction = 0.5;   // ping at this fraction of WatchdogSec
   double shutdown_timeout_s = 5.0;  // bound on save-and-exit after SIGTERM
 };

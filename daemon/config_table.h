@@ -33,6 +33,8 @@ class ConfigTable {
   // A sub-table (absent -> every key of it takes its default).
   ConfigTable Table(std::string_view key);
 
+  // Marks a key as handled elsewhere (not reported as unknown).
+  void Skip(std::string_view key) { used_.emplace(key); }
   // Records an error found by the caller (a cross-key check), naming this table's key.
   void Fail(std::string_view key, const std::string& message);
   // Keeps a sub-table's error (from its Finish) as this table's, unless one came first.

@@ -40,10 +40,12 @@ class Gauge {
 
 struct LidarHealth {
   Counter bytes;
-  Counter scans;         // complete revolutions handed to the SLAM thread
-  Counter parse_errors;  // resynchronisations of the M10P parser (bad length, tail, garbage)
-  Counter read_errors;   // failed reads / reopen attempts of the port
-  Counter scan_drops;    // revolutions lost to a full queue (copied from the queue)
+  Counter scans;            // complete revolutions handed to the SLAM thread
+  Counter parse_errors;     // resynchronisations of the M10P parser (bad length, tail, garbage)
+  Counter discarded_bytes;  // bytes the parser threw away while resynchronising
+  Counter short_scans;      // fragments too short to be a scan (start-up, around a dropout)
+  Counter read_errors;      // failed reads / reopen attempts of the port
+  Counter scan_drops;       // revolutions lost to a full queue (copied from the queue)
   Gauge<std::int64_t> last_scan_wall_ns;  // 0: none yet
   Counter heartbeat;                      // loop iterations: the watchdog checks it moves
 };

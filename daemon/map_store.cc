@@ -61,21 +61,6 @@ std::string GenerationFile(const std::string& name, std::uint64_t generation) {
 
 }  // namespace
 
-std::string EncodePgm(const MapImage& image) {
-  std::string bytes = fmt::format("P5\n# doa-slamd occupancy map, {} m/cell\n{} {}\n255\n",
-                                  image.resolution_m, image.width, image.height);
-  bytes.append(reinterpret_cast<const char*>(image.pixels.data()), image.pixels.size());
-  return bytes;
-}
-
-std::string FormatMapYaml(const MapImage& image, std::string_view image_file) {
-  // map_server: trinary interpretation, p = (255 - value) / 255 without negate.
-  return fmt::format(
-      "image: {}\nresolution: {:.6f}\norigin: [{:.6f}, {:.6f}, {:.6f}]\nnegate: 0\n"
-      "occupied_thresh: 0.65\nfree_thresh: 0.196\n",
-      image_file, image.resolution_m, image.origin.x_m, image.origin.y_m, image.origin.yaw_rad);
-}
-
 MapStore::MapStore(std::string directory, std::string name, std::uint64_t generation)
     : directory_(std::move(directory)),
       name_(std::move(name)),
@@ -104,15 +89,15 @@ Result<MapStore> MapStore::Open(const std::string& directory, const std::string&
   return MapStore(directory, name, static_cast<std::uint64_t>(largest));
 }
 
-Result<std::string> MapStore::Save(const MapImage& image) {
+Result<std::string> MapStore::Save(const slam::MapImage& image) {
   const std::string previous = ImageEntry(yaml_path_);
   const std::string image_file = GenerationFile(name_, generation_ + 1);
   if (Status s =
-          WriteFileAtomically((fs::path(directory_) / image_file).string(), EncodePgm(image));
+          WriteFileAtomically((fs::path(directory_) / image_file).string(), slam::EncodePgm(image));
       !s) {
     return s.error();
   }
-  if (Status s = WriteFileAtomically(yaml_path_, FormatMapYaml(image, image_file)); !s) {
+  if (Status s = WriteFileAtomically(yaml_path_, slam::MapYaml(image, image_file)); !s) {
     return s.error();
   }
   ++generation_;
@@ -123,25 +108,26 @@ Result<std::string> MapStore::Save(const MapImage& image) {
   return yaml_path_;
 }
 
-Result<std::string> SaveMapPair(const std::string& path, const MapImage& image) {
+Result<std::string> SaveMapPair(const std::string& path, const slam::MapImage& image) {
   std::string stem = path;
   if (stem.ends_with(".yaml")) stem.resize(stem.size() - 5);
   if (stem.empty()) return Error{"save-map: empty path"};
   const std::string pgm_path = stem + ".pgm";
   const std::string yaml_path = stem + ".yaml";
-  if (Status s = WriteFileAtomically(pgm_path, EncodePgm(image)); !s) return s.error();
+  if (Status s = WriteFileAtomically(pgm_path, slam::EncodePgm(image)); !s) return s.error();
   if (Status s = WriteFileAtomically(yaml_path,
-                                     FormatMapYaml(image, fs::path(pgm_path).filename().string()));
+                                     slam::MapYaml(image, fs::path(pgm_path).filename().string()));
       !s) {
     return s.error();
   }
   return yaml_path;
 }
 
-Result<MapImage> LoadMap(const std::string& yaml_path) {
+Result<slam::MapImage> LoadMap(const std::string& yaml_path) {
   std::ifstream yaml(yaml_path);
   if (!yaml) return Error{"cannot open map " + yaml_path};
-  MapImage image;
+  slam::MapImage image;
+  double origin_yaw_rad = 0.0;
   std::string image_file;
   bool have_resolution = false;
   bool have_origin = false;
@@ -169,7 +155,7 @@ Result<MapImage> LoadMap(const std::string& yaml_path) {
         return Error{fmt::format("{}:{}: origin must be [x, y, yaw]", yaml_path, line_number)};
       }
       std::string_view list = value.substr(1, value.size() - 2);
-      double* targets[] = {&image.origin.x_m, &image.origin.y_m, &image.origin.yaw_rad};
+      double* targets[] = {&image.origin_x_m, &image.origin_y_m, &origin_yaw_rad};
       for (std::size_t i = 0; i < 3; ++i) {
         const std::size_t comma = list.find(',');
         if ((i < 2) == (comma == std::string_view::npos) ||
@@ -230,8 +216,8 @@ Result<MapImage> LoadMap(const std::string& yaml_path) {
     return Error{fmt::format("{}: {} pixel bytes for {}x{} (truncated or torn)", where,
                              bytes.size() < at ? 0 : bytes.size() - at, w, h)};
   }
-  image.width = static_cast<std::uint32_t>(w);
-  image.height = static_cast<std::uint32_t>(h);
+  image.width = static_cast<int>(w);
+  image.height = static_cast<int>(h);
   image.pixels.assign(bytes.begin() + static_cast<std::ptrdiff_t>(at), bytes.end());
   return image;
 }

@@ -145,6 +145,16 @@ class SpscQueue {
     }
   }
 
+  // Producer side: whether try_push would succeed without dropping anything. Only the consumer
+  // frees room, so a true answer stays true until the producer pushes. For lossless replays,
+  // where the producer waits for room instead of dropping.
+  bool has_room() {
+    const std::uint64_t head = head_.load(std::memory_order_relaxed);
+    if (head - producer_cached_tail_ < capacity_) return true;
+    producer_cached_tail_ = tail_.load(std::memory_order_acquire);
+    return head - producer_cached_tail_ < capacity_;
+  }
+
   // Either side; exact only when the other side is idle.
   std::size_t size_approx() const {
     const std::uint64_t head = head_.load(std::memory_order_acquire);

@@ -1,5 +1,6 @@
 doa_test(NAME daemon_queue_test SOURCES spsc_queue_test.cc seqlock_test.cc DEPS doa::daemon_base)
 doa_test(NAME daemon_base_test
-  SOURCES odometry_ring_test.cc control_protocol_test.cc control_socket_test.cc map_store_test.cc
+  SOURCES odometry_ring_test.cc control_protocol_test.cc control_socket_test.cc
           sd_notify_test.cc stop_signals_test.cc health_test.cc
   DEPS doa::daemon_base)
+doa_test(NAME daemon_config_test SOURCES config_test.cc map_store_test.cc DEPS doa::daemon)

@@ -10,13 +10,14 @@
 namespace doa::daemon {
 namespace {
 
-MapImage SmallMap(std::uint32_t width, std::uint32_t height, std::uint8_t fill) {
-  MapImage image;
+slam::MapImage SmallMap(int width, int height, std::uint8_t fill) {
+  slam::MapImage image;
   image.width = width;
   image.height = height;
   image.resolution_m = 0.05;
-  image.origin = {-1.5, -2.25, 0.0};
-  image.pixels.assign(static_cast<std::size_t>(width) * height, fill);
+  image.origin_x_m = -1.5;
+  image.origin_y_m = -2.25;
+  image.pixels.assign(static_cast<std::size_t>(width * height), fill);
   image.pixels[0] = 0;
   return image;
 }
@@ -39,13 +40,13 @@ TEST(MapStore, SavesALoadablePairAndReplacesGenerations) {
   EXPECT_EQ(store->generation(), 2U);
   EXPECT_EQ(CountFiles(dir.path()), 2U) << "the first generation's PGM must be removed";
 
-  Result<MapImage> loaded = LoadMap(dir.File("map.yaml"));
+  Result<slam::MapImage> loaded = LoadMap(dir.File("map.yaml"));
   ASSERT_TRUE(loaded.ok()) << loaded.error().message;
-  EXPECT_EQ(loaded->width, 5U);
-  EXPECT_EQ(loaded->height, 2U);
+  EXPECT_EQ(loaded->width, 5);
+  EXPECT_EQ(loaded->height, 2);
   EXPECT_DOUBLE_EQ(loaded->resolution_m, 0.05);
-  EXPECT_DOUBLE_EQ(loaded->origin.x_m, -1.5);
-  EXPECT_DOUBLE_EQ(loaded->origin.y_m, -2.25);
+  EXPECT_DOUBLE_EQ(loaded->origin_x_m, -1.5);
+  EXPECT_DOUBLE_EQ(loaded->origin_y_m, -2.25);
   EXPECT_EQ(loaded->pixels, SmallMap(5, 2, 205).pixels);
 }
 
@@ -84,12 +85,12 @@ TEST(MapStore, LoadRejectsTornAndMalformedFiles) {
   // Truncate the PGM: the pixel count no longer matches the header.
   std::filesystem::resize_file(dir.File("m.pgm"),
                                std::filesystem::file_size(dir.File("m.pgm")) - 3);
-  Result<MapImage> torn = LoadMap(dir.File("m.yaml"));
+  Result<slam::MapImage> torn = LoadMap(dir.File("m.yaml"));
   ASSERT_FALSE(torn.ok());
   EXPECT_NE(torn.error().message.find("truncated"), std::string::npos) << torn.error().message;
 
   std::ofstream(dir.File("bad.yaml")) << "image: m.pgm\nresolution: fast\norigin: [0, 0, 0]\n";
-  Result<MapImage> bad = LoadMap(dir.File("bad.yaml"));
+  Result<slam::MapImage> bad = LoadMap(dir.File("bad.yaml"));
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("bad.yaml:2"), std::string::npos) << bad.error().message;
   std::ofstream(dir.File("origin.yaml")) << "image: m.pgm\nresolution: 0.05\norigin: [0, 0]\n";

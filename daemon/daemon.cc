@@ -1,0 +1,635 @@
+#include "daemon/daemon.h"
+
+#include <fmt/format.h>
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "common/monotonic_clock.h"
+#include "common/tum_trajectory.h"
+#include "daemon/control_server.h"
+#include "daemon/health.h"
+#include "daemon/lidar_reader.h"
+#include "daemon/map_store.h"
+#include "daemon/odometry_reader.h"
+#include "daemon/realtime.h"
+#include "daemon/sd_notify.h"
+#include "daemon/slam_worker.h"
+#include "daemon/stop_signals.h"
+#include "nn/factor_source/network_source.h"
+
+namespace doa::daemon {
+namespace {
+
+constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::max();
+constexpr std::int64_t kMaxPollMs = 100;
+
+DropPolicy PolicyOf(const std::string& name) {
+  return name == "drop-newest" ? DropPolicy::kDropNewest : DropPolicy::kDropOldest;
+}
+
+// Arms a timer at shutdown: if saving and joining take longer than the configured bound, the
+// process exits with kExitShutdownTimeout instead of hanging (systemd would SIGKILL it later
+// anyway; this way the journal says why). The map from the last periodic save stays valid.
+class ShutdownGuard {
+ public:
+  explicit ShutdownGuard(double timeout_s)
+      : thread_([this, timeout_s] {
+          std::unique_lock<std::mutex> lock(mutex_);
+          const bool done = done_cv_.wait_for(lock, std::chrono::duration<double>(timeout_s),
+                                              [this] { return disarmed_; });
+          if (!done) {
+            spdlog::critical("shutdown took longer than {:.1f} s: exiting without finishing",
+                             timeout_s);
+            spdlog::default_logger()->flush();
+            ::_exit(kExitShutdownTimeout);
+          }
+        }) {}
+  ~ShutdownGuard() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      disarmed_ = true;
+    }
+    done_cv_.notify_all();
+    thread_.join();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable done_cv_;
+  bool disarmed_ = false;
+  std::thread thread_;
+};
+
+class Daemon final : public ControlServer::Handler {
+ public:
+  explicit Daemon(const RunOptions& options);
+  ~Daemon() override;
+  int Run();
+
+  std::string PoseReply() override;
+  std::string StatusReply() override;
+  std::optional<std::string> SaveMap(ControlServer::ClientId client,
+                                     const std::string& path) override;
+
+ private:
+  struct SaveRequest {
+    ControlServer::ClientId client = 0;
+    std::string path;
+    std::uint64_t request = 0;
+  };
+
+  Status Start();
+  Status StartThreads();
+  void Loop();
+  int Shutdown();
+
+  PoseQuality Quality() const;
+  std::string_view OverallState() const;
+  void PublishScanPose();
+  void PublishOdometryPose();
+  void TrackHealth(std::int64_t now_ns);
+  void StatusTick(std::int64_t now_ns);
+  void WatchdogTick();
+  void CollectSnapshot();
+  void Serve(const MapSnapshot& snapshot, bool final_save);
+  Status SavePeriodic(const MapSnapshot& snapshot);
+  Status ApplyRealtime(std::string_view name, const ThreadSettings& settings);
+
+  RunOptions options_;
+  DaemonConfig& config_;
+  bool lossless_ = false;
+  Health health_;
+  StopSignals* signals_ = nullptr;
+  SystemdNotifier notifier_;
+  std::unique_ptr<ControlServer> server_;
+  std::optional<MapStore> map_store_;
+  std::unique_ptr<Channel<LaserScan>> scans_;
+  std::unique_ptr<Channel<OdometrySample>> odometry_;
+  std::unique_ptr<slam::ParticleFilter> filter_;
+  std::unique_ptr<slam::DegeneracySource> source_;
+  std::unique_ptr<LidarReader> lidar_;
+  std::unique_ptr<OdometryReader> odometry_reader_;
+  std::unique_ptr<SlamWorker> slam_;
+  std::atomic<bool> stop_threads_{false};
+  std::vector<std::thread> threads_;
+  std::optional<HealthTracker> tracker_;
+  std::int64_t start_ns_ = 0;
+  std::string stop_reason_;
+
+  // Pose stream state (I/O thread only).
+  std::uint64_t scan_generation_ = 0;
+  std::uint64_t odometry_generation_ = 0;
+  std::uint64_t scan_sequence_ = 0;
+  std::uint64_t odometry_sequence_ = 0;
+  std::optional<PoseMessage> last_scan_message_;
+  std::optional<PoseMessage> last_odometry_message_;
+  // Map saves (I/O thread only).
+  std::vector<SaveRequest> save_requests_;
+  std::uint64_t periodic_request_ = 0;  // 0: none outstanding
+  std::uint64_t maps_saved_ = 0;
+  // Watchdog: heartbeats at the last ping.
+  std::uint64_t lidar_beat_ = 0;
+  std::uint64_t odometry_beat_ = 0;
+  std::uint64_t slam_beat_ = 0;
+  bool watchdog_withheld_ = false;
+  // Error counters already logged.
+  std::uint64_t lidar_errors_logged_ = 0;
+  std::uint64_t odometry_errors_logged_ = 0;
+};
+
+Daemon::Daemon(const RunOptions& options)
+    : options_(options), config_(options_.config), notifier_(SystemdNotifier::FromEnvironment()) {
+  if (!options_.out_dir.empty()) config_.output.state_dir = options_.out_dir;
+  if (!options_.socket_path.empty()) {
+    config_.output.socket_path = options_.socket_path;
+  } else if (!options_.replay.folder.empty() || !options_.out_dir.empty()) {
+    // A replay or a run with --out keeps everything, the socket too, in its own folder.
+    config_.output.socket_path = config_.output.state_dir + "/doa-slamd.sock";
+  }
+  lossless_ = !options_.replay.folder.empty() && options_.replay.as_fast_as_possible;
+}
+
+Daemon::~Daemon() {
+  stop_threads_.store(true);
+  if (lidar_) lidar_->RequestShutdown();
+  if (odometry_reader_) odometry_reader_->RequestShutdown();
+  for (std::thread& thread : threads_) {
+    if (thread.joinable()) thread.join();
+  }
+  if (signals_ != nullptr) StopSignals::Uninstall();
+}
+
+Status Daemon::ApplyRealtime(std::string_view name, const ThreadSettings& settings) {
+  if (!options_.realtime) return Status::Ok();
+  Status status = ApplyThreadSettings(name, settings);
+  if (status.ok()) return status;
+  if (config_.realtime.on_failure == "fail") return status;
+  spdlog::warn("{} (continuing: [realtime] on_failure = \"warn\")", status.error().message);
+  return Status::Ok();
+}
+
+Status Daemon::Start() {
+  start_ns_ = MonotonicNowNs();
+  auto signals = StopSignals::Install();
+  if (!signals.ok()) return signals.error();
+  signals_ = *signals;
+
+  if (!options_.replay.folder.empty()) {
+    if (Status s = ApplyReplayMeta(options_.replay.folder, !options_.config_from_file, config_);
+        !s) {
+      return s;
+    }
+  }
+  std::error_code error;
+  std::filesystem::create_directories(config_.output.state_dir, error);
+  auto store = MapStore::Open(config_.output.state_dir, config_.output.map_name);
+  if (!store.ok()) return store.error();
+  map_store_.emplace(std::move(*store));
+
+  // The degeneracy source first: it decides whether the matcher must compute Hessians.
+  std::vector<slam::DegeneracySourceEntry> sources = slam::BuiltinDegeneracySources();
+  slam::DegeneracySourceOptions source_options;
+  source_options.hessian_threshold = config_.doa.hessian_threshold;
+  if (config_.doa.source == "network") {
+    if (Status s =
+            nn::CheckNetworkParticleCount(static_cast<std::size_t>(config_.filter.particles));
+        !s) {
+      return Error{"[doa] source = \"network\": " + s.error().message};
+    }
+    nn::NetworkSourceOptions network;
+    network.weights_path = config_.doa.weights;
+    network.engine =
+        config_.doa.engine == "fixed" ? nn::EngineKind::kFixed : nn::EngineKind::kFloat;
+    auto made = nn::NetworkSource::Create(network);
+    if (!made.ok()) return Error{"[doa] weights: " + made.error().message};
+    source_ = std::move(*made);
+  } else {
+    auto entry = slam::FindDegeneracySource(sources, config_.doa.source);
+    if (!entry.ok()) return entry.error();
+    if ((*entry)->needs_hessian) config_.filter.matcher.compute_hessian = true;
+    auto made = (*entry)->make(source_options);
+    if (!made.ok()) return made.error();
+    source_ = std::move(*made);
+  }
+  // Built on this thread, before any pinning: the filter's worker pool keeps the full CPU mask.
+  auto filter = slam::ParticleFilter::Create(config_.filter, config_.seed);
+  if (!filter.ok()) return Error{"[slam] " + filter.error().message};
+  filter_ = std::move(*filter);
+
+  auto inputs = OpenInputs(config_, options_.replay);
+  if (!inputs.ok()) return inputs.error();
+
+  scans_ = std::make_unique<Channel<LaserScan>>(
+      static_cast<std::size_t>(config_.queues.scan_capacity), PolicyOf(config_.queues.scan_full));
+  odometry_ = std::make_unique<Channel<OdometrySample>>(
+      static_cast<std::size_t>(config_.queues.odometry_capacity),
+      PolicyOf(config_.queues.odometry_full));
+  LidarReaderOptions lidar_options;
+  lidar_options.assembler = AssemblerOptions(config_.lidar);
+  lidar_options.read_timeout = std::chrono::milliseconds(config_.lidar.read_timeout_ms);
+  lidar_options.lossless = lossless_;
+  lidar_ = std::make_unique<LidarReader>(std::move(inputs->lidar), lidar_options, *scans_,
+                                         health_.lidar);
+  OdometryReaderOptions odometry_options;
+  odometry_options.integrator = IntegratorOptions(config_.odometry);
+  odometry_options.read_timeout = std::chrono::milliseconds(config_.odometry.read_timeout_ms);
+  odometry_options.lossless = lossless_;
+  odometry_reader_ = std::make_unique<OdometryReader>(std::move(inputs->odometry), odometry_options,
+                                                      *odometry_, health_.odometry);
+  SlamWorkerOptions slam_options;
+  slam_options.sync = config_.sync;
+  slam_options.lossless = lossless_;
+  slam_ = std::make_unique<SlamWorker>(*filter_, *source_, *scans_, *odometry_, slam_options,
+                                       health_.slam);
+
+  auto server = ControlServer::Listen(config_.output.socket_path,
+                                      static_cast<unsigned>(config_.output.socket_mode),
+                                      static_cast<std::size_t>(config_.output.max_clients));
+  if (!server.ok()) return server.error();
+  server_ = std::move(*server);
+
+  if (options_.realtime && config_.realtime.mlockall) {
+    if (Status s = LockMemory(); !s) {
+      if (config_.realtime.on_failure == "fail") return s;
+      spdlog::warn("{} (continuing: [realtime] on_failure = \"warn\")", s.error().message);
+    }
+  }
+  tracker_.emplace(config_.lidar.silence_timeout_s, config_.odometry.silence_timeout_s,
+                   MonotonicNowNs());
+  return StartThreads();
+}
+
+Status Daemon::StartThreads() {
+  std::vector<std::future<Status>> started;
+  const auto launch = [&](const char* name, const ThreadSettings& settings, auto body) {
+    auto promise = std::make_shared<std::promise<Status>>();
+    started.push_back(promise->get_future());
+    threads_.emplace_back([this, name, settings, body, promise] {
+      promise->set_value(ApplyRealtime(name, settings));
+      body();
+    });
+  };
+  const RealtimeConfig& rt = config_.realtime;
+  launch("doa-lidar", rt.lidar, [this] { lidar_->Run(stop_threads_); });
+  launch("doa-odometry", rt.odometry, [this] { odometry_reader_->Run(stop_threads_); });
+  launch("doa-slam", rt.slam, [this] {
+    slam_->Run(stop_threads_, lidar_->ended_flag(), odometry_reader_->ended_flag());
+  });
+  Status result = ApplyRealtime("doa-io", rt.io);
+  for (std::future<Status>& future : started) {
+    Status status = future.get();
+    if (result.ok() && !status.ok()) result = status;
+  }
+  return result;
+}
+
+PoseQuality Daemon::Quality() const {
+  if (!last_scan_message_) return PoseQuality::kNone;
+  if (tracker_->lidar_state() == InputState::kSilent) return PoseQuality::kOdometryOnly;
+  if (tracker_->odometry_state() == InputState::kSilent) return PoseQuality::kHeld;
+  return PoseQuality::kTracking;
+}
+
+std::string_view Daemon::OverallState() const {
+  if (stop_threads_.load()) return "stopping";
+  if (!last_scan_message_) return "starting";
+  if (tracker_->lidar_state() == InputState::kSilent ||
+      tracker_->odometry_state() == InputState::kSilent) {
+    return "degraded";
+  }
+  return "running";
+}
+
+void Daemon::PublishScanPose() {
+  const std::uint64_t generation = slam_->latest().Generation();
+  if (generation == scan_generation_) return;
+  scan_generation_ = generation;
+  const ScanPose scan = slam_->latest().Load();
+  PoseMessage message;
+  message.kind = PoseKind::kScan;
+  message.sequence = ++scan_sequence_;
+  message.stamp_ns = scan.stamp_ns;
+  message.pose = scan.map_pose;
+  last_scan_message_ = message;
+  last_scan_message_->quality = Quality();
+  server_->Broadcast(FormatPoseLine(*last_scan_message_));
+}
+
+// The latest scan pose carried forward by the odometry since its stamp:
+//   pose = map_pose(scan) ⊕ (odometry(scan) ⊖ odometry(now)).
+void Daemon::PublishOdometryPose() {
+  if (!last_scan_message_) return;
+  const std::uint64_t generation = odometry_reader_->latest().Generation();
+  if (generation == odometry_generation_) return;
+  odometry_generation_ = generation;
+  const OdometrySample odometry = odometry_reader_->latest().Load();
+  const ScanPose scan = slam_->latest().Load();
+  PoseMessage message;
+  message.kind = PoseKind::kOdometry;
+  message.quality = Quality();
+  message.sequence = ++odometry_sequence_;
+  message.stamp_ns = odometry.stamp_ns;
+  message.pose = Compose(scan.map_pose, Between(scan.odometry_pose, odometry.pose));
+  last_odometry_message_ = message;
+  server_->Broadcast(FormatPoseLine(message));
+}
+
+std::string Daemon::PoseReply() {
+  const PoseMessage* newest = nullptr;
+  if (last_scan_message_) newest = &*last_scan_message_;
+  if (last_odometry_message_ &&
+      (newest == nullptr || last_odometry_message_->stamp_ns >= newest->stamp_ns)) {
+    newest = &*last_odometry_message_;
+  }
+  if (newest == nullptr) return FormatPoseLine(PoseMessage{});
+  PoseMessage reply = *newest;
+  reply.quality = Quality();
+  return FormatPoseLine(reply);
+}
+
+std::string Daemon::StatusReply() {
+  const std::int64_t now_ns = MonotonicNowNs();
+  return fmt::format("{} pose_quality={} maps_saved={} map_generation={} uptime_s={:.1f}",
+                     tracker_->StatusLine(health_, now_ns, OverallState()),
+                     PoseQualityName(Quality()), maps_saved_, map_store_->generation(),
+                     NsToSeconds(now_ns - start_ns_));
+}
+
+std::optional<std::string> Daemon::SaveMap(ControlServer::ClientId client,
+                                           const std::string& path) {
+  if (slam_->finished()) {
+    // The SLAM thread has stopped serving snapshots: render here, the filter is idle.
+    std::unique_ptr<MapSnapshot> snapshot = slam_->SnapshotNow();
+    Result<std::string> saved = SaveMapPair(path, snapshot->image);
+    return saved.ok() ? "ok saved=" + EscapeValue(*saved) : "error " + saved.error().message;
+  }
+  save_requests_.push_back({client, path, slam_->RequestSnapshot()});
+  return std::nullopt;
+}
+
+Status Daemon::SavePeriodic(const MapSnapshot& snapshot) {
+  Result<std::string> saved = map_store_->Save(snapshot.image);
+  if (!saved.ok()) return saved.error();
+  ++maps_saved_;
+  if (config_.output.write_trajectory) {
+    const std::string path = config_.output.state_dir + "/trajectory.tum";
+    if (Status s = WriteTumFile(path, snapshot.trajectory); !s) return s;
+  }
+  return Status::Ok();
+}
+
+void Daemon::Serve(const MapSnapshot& snapshot, bool final_save) {
+  if (!final_save && periodic_request_ != 0 && snapshot.request >= periodic_request_) {
+    periodic_request_ = 0;
+    if (Status s = SavePeriodic(snapshot); !s) {
+      spdlog::error("saving the map: {}", s.error().message);
+    } else {
+      spdlog::debug("map saved: {} ({}x{} cells)", map_store_->yaml_path(), snapshot.image.width,
+                    snapshot.image.height);
+    }
+  }
+  std::erase_if(save_requests_, [&](const SaveRequest& request) {
+    if (!final_save && request.request > snapshot.request) return false;
+    Result<std::string> saved = SaveMapPair(request.path, snapshot.image);
+    if (saved.ok()) {
+      spdlog::info("map saved on request: {}", *saved);
+      server_->Reply(request.client, "ok saved=" + EscapeValue(*saved));
+    } else {
+      server_->Reply(request.client, "error " + saved.error().message);
+    }
+    return true;
+  });
+}
+
+void Daemon::CollectSnapshot() {
+  if (std::unique_ptr<MapSnapshot> snapshot = slam_->TakeSnapshot()) Serve(*snapshot, false);
+}
+
+void Daemon::TrackHealth(std::int64_t now_ns) {
+  const HealthTracker::Transition transition = tracker_->Update(health_, now_ns);
+  if (transition.lidar_changed) {
+    switch (tracker_->lidar_state()) {
+      case InputState::kSilent: {
+        const std::string error = lidar_->LastError();
+        spdlog::warn(
+            "lidar silent for more than {:.2f} s ({}): publishing the odometry-only pose{}",
+            config_.lidar.silence_timeout_s, lidar_->Describe(),
+            error.empty() ? "" : "; last error: " + error);
+        break;
+      }
+      case InputState::kOk:
+        spdlog::info("lidar: scans arriving from {}", lidar_->Describe());
+        break;
+      case InputState::kWaiting:
+        break;
+    }
+  }
+  if (transition.odometry_changed) {
+    switch (tracker_->odometry_state()) {
+      case InputState::kSilent: {
+        const std::string error = odometry_reader_->LastError();
+        spdlog::warn("odometry silent for more than {:.2f} s ({}): holding scans{}",
+                     config_.odometry.silence_timeout_s, odometry_reader_->Describe(),
+                     error.empty() ? "" : "; last error: " + error);
+        break;
+      }
+      case InputState::kOk:
+        spdlog::info("odometry: samples arriving from {}", odometry_reader_->Describe());
+        break;
+      case InputState::kWaiting:
+        break;
+    }
+  }
+  if (transition.lidar_changed || transition.odometry_changed) {
+    (void)notifier_.SetStatus(fmt::format("{}: lidar {}, odometry {}", OverallState(),
+                                          InputStateName(tracker_->lidar_state()),
+                                          InputStateName(tracker_->odometry_state())));
+  }
+}
+
+void Daemon::StatusTick(std::int64_t now_ns) {
+  const std::uint64_t lidar_errors = health_.lidar.read_errors.Get();
+  if (lidar_errors != lidar_errors_logged_) {
+    spdlog::warn("lidar: {} read error(s), last: {}", lidar_errors - lidar_errors_logged_,
+                 lidar_->LastError());
+    lidar_errors_logged_ = lidar_errors;
+  }
+  const std::uint64_t odometry_errors = health_.odometry.read_errors.Get();
+  if (odometry_errors != odometry_errors_logged_) {
+    spdlog::warn("odometry: {} read error(s), last: {}", odometry_errors - odometry_errors_logged_,
+                 odometry_reader_->LastError());
+    odometry_errors_logged_ = odometry_errors;
+  }
+  const std::string line = StatusReply();
+  spdlog::debug("{}", line);
+  if (config_.output.status_log) {
+    std::ofstream log(config_.output.state_dir + "/status.log", std::ios::app);
+    log << line << '\n';
+  }
+  (void)notifier_.SetStatus(fmt::format(
+      "{}: lidar {} {:.1f} Hz, odometry {} {:.1f} Hz, {} updates, a={:.2f}, Neff={:.1f}",
+      OverallState(), InputStateName(tracker_->lidar_state()), tracker_->lidar_scan_rate_hz(),
+      InputStateName(tracker_->odometry_state()), tracker_->odometry_rate_hz(),
+      health_.slam.updates.Get(), health_.slam.factor.Get(), health_.slam.neff.Get()));
+  static_cast<void>(now_ns);
+}
+
+// Pings only while every running thread is making progress: a wedged thread stops the pings
+// and systemd restarts the service (WatchdogSec). A reader that ended its stream is done, and a
+// lossless replay's readers may legitimately wait on the SLAM thread.
+void Daemon::WatchdogTick() {
+  const std::uint64_t lidar = health_.lidar.heartbeat.Get();
+  const std::uint64_t odometry = health_.odometry.heartbeat.Get();
+  const std::uint64_t slam = health_.slam.heartbeat.Get();
+  std::vector<const char*> stuck;
+  if (!lossless_ && !lidar_->ended() && lidar == lidar_beat_) stuck.push_back("lidar");
+  if (!lossless_ && !odometry_reader_->ended() && odometry == odometry_beat_) {
+    stuck.push_back("odometry");
+  }
+  if (!slam_->finished() && slam == slam_beat_) stuck.push_back("slam");
+  lidar_beat_ = lidar;
+  odometry_beat_ = odometry;
+  slam_beat_ = slam;
+  if (stuck.empty()) {
+    if (watchdog_withheld_) spdlog::info("all threads making progress again");
+    watchdog_withheld_ = false;
+    (void)notifier_.Watchdog();
+    return;
+  }
+  if (!watchdog_withheld_) {
+    spdlog::error("thread(s) {} made no progress: withholding the systemd watchdog ping",
+                  fmt::join(stuck, ", "));
+  }
+  watchdog_withheld_ = true;
+}
+
+void Daemon::Loop() {
+  const std::int64_t pose_period_ns = SecondsToNs(1.0 / config_.output.odometry_pose_rate_hz);
+  const std::int64_t status_period_ns = SecondsToNs(config_.output.status_period_s);
+  const std::int64_t watchdog_period_ns =
+      notifier_.watchdog_interval_us() > 0
+          ? static_cast<std::int64_t>(static_cast<double>(notifier_.watchdog_interval_us()) *
+                                      1000.0 * config_.watchdog_fraction)
+          : kNever;
+  const std::int64_t map_period_ns =
+      config_.output.map_save_period_s > 0 ? SecondsToNs(config_.output.map_save_period_s) : kNever;
+  std::int64_t now_ns = MonotonicNowNs();
+  std::int64_t next_pose_ns = now_ns + pose_period_ns;
+  std::int64_t next_status_ns = now_ns + status_period_ns;
+  std::int64_t next_watchdog_ns =
+      watchdog_period_ns == kNever ? kNever : now_ns + watchdog_period_ns;
+  std::int64_t next_map_ns = map_period_ns == kNever ? kNever : now_ns + map_period_ns;
+  // Absolute deadlines; a late tick is not repeated to catch up.
+  const auto advance = [](std::int64_t& next, std::int64_t period, std::int64_t now) {
+    next = std::max(next + period, now + 1);
+  };
+  while (!signals_->stop_requested()) {
+    const std::int64_t deadline_ns =
+        std::min({next_pose_ns, next_status_ns, next_watchdog_ns, next_map_ns});
+    const std::int64_t timeout_ms =
+        std::clamp<std::int64_t>((deadline_ns - now_ns) / 1'000'000, 0, kMaxPollMs);
+    if (server_->Poll(static_cast<int>(timeout_ms), signals_->wake_fd(), *this)) {
+      signals_->DrainWakeFd();
+    }
+    now_ns = MonotonicNowNs();
+    TrackHealth(now_ns);
+    PublishScanPose();
+    CollectSnapshot();
+    if (now_ns >= next_pose_ns) {
+      PublishOdometryPose();
+      advance(next_pose_ns, pose_period_ns, now_ns);
+    }
+    if (now_ns >= next_status_ns) {
+      StatusTick(now_ns);
+      advance(next_status_ns, status_period_ns, now_ns);
+    }
+    if (now_ns >= next_watchdog_ns) {
+      WatchdogTick();
+      advance(next_watchdog_ns, watchdog_period_ns, now_ns);
+    }
+    if (now_ns >= next_map_ns) {
+      if (periodic_request_ == 0) periodic_request_ = slam_->RequestSnapshot();
+      advance(next_map_ns, map_period_ns, now_ns);
+    }
+    if (slam_->finished()) {
+      PublishScanPose();
+      stop_reason_ = "the lidar stream ended and every scan is processed";
+      return;
+    }
+  }
+  const int signal_number = signals_->signal_number();
+  stop_reason_ =
+      signal_number != 0 ? fmt::format("signal {}", ::strsignal(signal_number)) : "stop requested";
+}
+
+int Daemon::Shutdown() {
+  spdlog::info("stopping ({}): saving map and trajectory", stop_reason_);
+  (void)notifier_.Stopping("saving map and trajectory");
+  const ShutdownGuard guard(config_.shutdown_timeout_s);
+  stop_threads_.store(true);
+  lidar_->RequestShutdown();
+  odometry_reader_->RequestShutdown();
+  for (std::thread& thread : threads_) thread.join();
+  threads_.clear();
+  const std::unique_ptr<MapSnapshot> snapshot = slam_->SnapshotNow();
+  const Status saved = SavePeriodic(*snapshot);
+  if (!saved.ok()) spdlog::error("saving at exit: {}", saved.error().message);
+  Serve(*snapshot, true);  // answers save-map requests still waiting
+  TrackHealth(MonotonicNowNs());
+  StatusTick(MonotonicNowNs());
+  spdlog::info("{}", StatusReply());
+  const slam::FilterStats stats = filter_->Stats();
+  spdlog::info("stopped: {} readings, {} updates, {} resamples; map {}, trajectory {} poses",
+               stats.readings, stats.updates, stats.resamples, map_store_->yaml_path(),
+               snapshot->trajectory.size());
+  return saved.ok() ? kExitOk : kExitFailure;
+}
+
+int Daemon::Run() {
+  if (Status s = Start(); !s) {
+    spdlog::error("{}", s.error().message);
+    (void)notifier_.SetStatus("start-up failed: " + s.error().message);
+    return kExitFailure;
+  }
+  spdlog::info(
+      "doa-slamd running: lidar {}, odometry {}, doa {}, {} particles, socket {}, state {}",
+      lidar_->Describe(), odometry_reader_->Describe(), source_->Name(), config_.filter.particles,
+      server_->path(), config_.output.state_dir);
+  (void)notifier_.Ready("waiting for lidar and odometry");
+  Loop();
+  return Shutdown();
+}
+
+void SetUpLogging(const std::string& level) {
+  auto logger = spdlog::stderr_logger_mt("doa-slamd");
+  // Under systemd the journal adds time and unit; the time is kept for desk runs and replays.
+  logger->set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ %v");
+  logger->set_level(spdlog::level::from_str(level));
+  logger->flush_on(spdlog::level::warn);
+  spdlog::set_default_logger(logger);
+}
+
+}  // namespace
+
+int RunDaemon(const RunOptions& options) {
+  if (spdlog::get("doa-slamd") == nullptr) SetUpLogging(options.config.log_level);
+  spdlog::set_level(spdlog::level::from_str(options.config.log_level));
+  Daemon daemon(options);
+  return daemon.Run();
+}
+
+}  // namespace doa::daemon

@@ -1,0 +1,153 @@
+#include "daemon/inputs.h"
+
+#include <fmt/format.h>
+
+#include <charconv>
+#include <fstream>
+#include <map>
+
+#include "common/monotonic_clock.h"
+#include "drivers/can_odom/agilex_protocol.h"
+#include "drivers/can_odom/candump_frame_source.h"
+#include "drivers/can_odom/socketcan_frame_source.h"
+#include "drivers/m10p/fd_byte_source.h"
+#include "drivers/m10p/replay_byte_source.h"
+#include "drivers/m10p/serial_byte_source.h"
+
+namespace doa::daemon {
+namespace {
+
+// Both replay sources start together a little after opening, on one origin, so that lidar and
+// CAN stay in step (drivers/m10p/replay_pacing.h).
+constexpr std::int64_t kReplayStartDelayNs = 50'000'000;
+
+Result<Inputs> OpenReplay(const ReplayOptions& replay) {
+  io::ReplayClock clock;
+  clock.pacing = replay.as_fast_as_possible ? io::Pacing::kAsFastAsPossible : io::Pacing::kRealTime;
+  clock.stamps = io::StampMode::kRecorded;
+  clock.speed = replay.speed;
+  clock.start_mono_ns = MonotonicNowNs() + kReplayStartDelayNs;
+  auto lidar = m10p::ReplayByteSource::OpenFolder(replay.folder, clock);
+  if (!lidar.ok()) return lidar.error();
+  // The lidar source maps its first packet's stamp to the start; the CAN log must use the same
+  // origin, not its own first frame.
+  clock.origin_stamp_ns = (*lidar)->first_stamp_ns();
+  auto odometry = can_odom::CandumpFrameSource::Open(replay.folder + "/odom.candump", clock);
+  if (!odometry.ok()) return odometry.error();
+  return Inputs{std::move(*lidar), std::move(*odometry)};
+}
+
+}  // namespace
+
+m10p::ScanAssemblerOptions AssemblerOptions(const LidarConfig& lidar) {
+  m10p::ScanAssemblerOptions options;
+  options.geometry.clockwise = lidar.clockwise;
+  options.geometry.angle_offset_deg = lidar.angle_offset_deg;
+  options.geometry.min_range_m = lidar.min_range_m;
+  options.geometry.max_range_m = lidar.max_range_m;
+  options.geometry.high_reflection_mode = lidar.high_reflection_mode;
+  options.geometry.apply_device_angle_correction = lidar.apply_device_angle_correction;
+  options.min_beams_per_scan = static_cast<std::uint32_t>(lidar.min_beams_per_scan);
+  return options;
+}
+
+can_odom::WheelOdometryOptions IntegratorOptions(const OdometryConfig& odometry) {
+  can_odom::WheelOdometryOptions options;
+  options.effective_track_width_m = odometry.effective_track_width_m;
+  options.left_scale = odometry.left_scale;
+  options.right_scale = odometry.right_scale;
+  options.max_wheel_speed_mps = odometry.max_wheel_speed_mps;
+  return options;
+}
+
+Result<Inputs> OpenInputs(const DaemonConfig& config, const ReplayOptions& replay) {
+  if (!replay.folder.empty()) return OpenReplay(replay);
+  Inputs inputs;
+  const LidarConfig& lidar = config.lidar;
+  if (lidar.source == "serial") {
+    m10p::SerialPortOptions options;
+    options.port_name = lidar.device;
+    options.baud = static_cast<int>(lidar.baud);
+    auto source = m10p::SerialByteSource::Open(options);
+    if (!source.ok()) return source.error();
+    inputs.lidar = std::move(*source);
+  } else {
+    auto source = m10p::FdByteSource::Open(lidar.device);
+    if (!source.ok()) return source.error();
+    inputs.lidar = std::move(*source);
+  }
+  const OdometryConfig& odometry = config.odometry;
+  if (odometry.source == "socketcan") {
+    can_odom::SocketCanOptions options;
+    options.interface_name = odometry.interface;
+    const can_odom::AgilexV2Protocol protocol;
+    options.standard_ids.assign(protocol.used_ids().begin(), protocol.used_ids().end());
+    auto source = can_odom::SocketCanFrameSource::Open(options);
+    if (!source.ok()) return source.error();
+    inputs.odometry = std::move(*source);
+  } else {
+    io::ReplayClock clock;
+    clock.pacing = odometry.candump_pace == "real-time" ? io::Pacing::kRealTime
+                                                        : io::Pacing::kAsFastAsPossible;
+    // A live lidar is stamped on receipt: the log's frames must be on the same clock.
+    clock.stamps = io::StampMode::kReceive;
+    clock.start_mono_ns = odometry.candump_start_mono_ns;
+    if (odometry.candump_origin_ns >= 0) clock.origin_stamp_ns = odometry.candump_origin_ns;
+    auto source = can_odom::CandumpFrameSource::Open(odometry.candump_path, clock);
+    if (!source.ok()) return source.error();
+    inputs.odometry = std::move(*source);
+  }
+  return inputs;
+}
+
+Status ApplyReplayMeta(const std::string& folder, bool update_thresholds, DaemonConfig& config) {
+  const std::string path = folder + "/meta.txt";
+  std::ifstream file(path);
+  if (!file) return Error{fmt::format("{}: cannot open (is {} a replay folder?)", path, folder)};
+  std::map<std::string, std::string, std::less<>> meta;
+  std::string line;
+  while (std::getline(file, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const std::size_t equals = line.find('=');
+    if (equals == std::string::npos) continue;
+    meta[line.substr(0, equals)] = line.substr(equals + 1);
+  }
+  Status status;
+  const auto number = [&](std::string_view key, double& value) {
+    const auto it = meta.find(key);
+    if (it == meta.end() || !status.ok()) return;
+    const std::string& text = it->second;
+    double parsed = 0.0;
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), parsed);
+    if (error != std::errc() || end != text.data() + text.size()) {
+      status = Error{fmt::format("{}: {}={} is not a number", path, key, text)};
+      return;
+    }
+    value = parsed;
+  };
+  double min_range_m = config.lidar.min_range_m;
+  double max_range_m = config.lidar.max_range_m;
+  number("m10p_angle_offset_deg", config.lidar.angle_offset_deg);
+  number("m10p_min_range_m", min_range_m);
+  number("m10p_max_range_m", max_range_m);
+  number("lidar_mount_x_m", config.filter.laser_mount.x_m);
+  number("lidar_mount_y_m", config.filter.laser_mount.y_m);
+  number("lidar_mount_yaw_rad", config.filter.laser_mount.yaw_rad);
+  number("odometry_track_width_m", config.odometry.effective_track_width_m);
+  if (update_thresholds) {
+    number("linear_update_m", config.filter.linear_update_m);
+    number("angular_update_rad", config.filter.angular_update_rad);
+  }
+  if (!status.ok()) return status;
+  config.lidar.min_range_m = static_cast<float>(min_range_m);
+  config.lidar.max_range_m = static_cast<float>(max_range_m);
+  if (const auto it = meta.find("m10p_clockwise"); it != meta.end()) {
+    if (it->second != "true" && it->second != "false") {
+      return Error{fmt::format("{}: m10p_clockwise must be true or false", path)};
+    }
+    config.lidar.clockwise = it->second == "true";
+  }
+  return Status::Ok();
+}
+
+}  // namespace doa::daemon

@@ -1,0 +1,75 @@
+#include "daemon/lidar_reader.h"
+
+#include <array>
+#include <cstdint>
+#include <span>
+
+#include "common/monotonic_clock.h"
+
+namespace doa::daemon {
+
+LidarReader::LidarReader(std::unique_ptr<m10p::ByteSource> source,
+                         const LidarReaderOptions& options, Channel<LaserScan>& scans,
+                         LidarHealth& health)
+    : source_(std::move(source)),
+      options_(options),
+      scans_(scans),
+      health_(health),
+      decoder_(options.assembler) {}
+
+void LidarReader::Run(const std::atomic<bool>& stop) {
+  stop_ = &stop;
+  // 4 kB is ~70 ms of M10P traffic: more than a read ever returns at 58 kB/s.
+  std::array<std::uint8_t, 4096> buffer{};
+  while (!stop.load(std::memory_order_relaxed)) {
+    health_.heartbeat.Add();
+    Result<m10p::ByteRead> read = source_->Read(buffer, options_.read_timeout);
+    if (!read.ok()) {
+      health_.read_errors.Add();
+      {
+        const std::lock_guard<std::mutex> lock(error_mutex_);
+        last_error_ = read.error().message;
+      }
+      // The source reconnects by itself; a decoder state from before the gap is stale.
+      decoder_.Reset();
+      continue;
+    }
+    if (read->status == m10p::ReadStatus::kData) {
+      health_.bytes.Add(read->bytes);
+      decoder_.Feed(std::span<const std::uint8_t>(buffer.data(), read->bytes), read->stamp_ns,
+                    *this);
+      PublishCounters();
+    } else if (read->status == m10p::ReadStatus::kEndOfStream) {
+      decoder_.Flush(*this);
+      PublishCounters();
+      ended_.store(true, std::memory_order_release);
+      return;
+    } else if (read->status == m10p::ReadStatus::kShutdown) {
+      return;
+    }
+  }
+}
+
+void LidarReader::OnScan(const LaserScan& scan) {
+  if (options_.lossless) {
+    if (!scans_.push_waiting(scan, *stop_)) return;
+  } else if (!scans_.try_push(scan)) {
+    health_.scan_drops.Set(scans_.drops());
+  }
+  health_.scans.Add();
+  health_.last_scan_wall_ns.Set(MonotonicNowNs());
+}
+
+void LidarReader::PublishCounters() {
+  const m10p::ParserStats& parser = decoder_.parser().stats();
+  health_.parse_errors.Set(parser.resyncs);
+  health_.discarded_bytes.Set(parser.discarded_bytes);
+  health_.short_scans.Set(decoder_.assembler().stats().short_scans_dropped);
+}
+
+std::string LidarReader::LastError() const {
+  const std::lock_guard<std::mutex> lock(error_mutex_);
+  return last_error_;
+}
+
+}  // namespace doa::daemon
