@@ -3,7 +3,7 @@
 // (the translational part of the ICP Hessian, as in localizability analyses). Its eigenvalues
 // λmin ≤ λmax say how well the scan constrains the position in the two principal directions; the
 // revolution is degenerate when λmin / λmax < the threshold (0 for a pure corridor, whose normals
-// are all ±y; around 0.2–1 in a furnished room).
+// are all ±y; 0.2–1 in a furnished room).
 #pragma once
 
 #include <cstdint>
@@ -13,10 +13,11 @@
 namespace doa::sim {
 
 struct LabelConfig {
-  // Chosen from the scenarios' ratio histograms (sim/README.md, "Degeneracy labels"): the
-  // featureless corridors stay below 0.01, door recesses and junction edges give 0.02–0.08,
-  // rooms and the warehouse stay above 0.15.
-  double eigen_ratio_threshold = 0.05;
+  // Chosen from the shipped scenarios' ratios (sim/README.md, "Degeneracy labels"): the
+  // featureless corridors stay below 0.03; the middle of a corridor with door recesses or an end
+  // wall 10–25 m away gives 0.04–0.09; junctions, corridor ends and rooms give 0.12–1; the
+  // office and the warehouse never go below 0.15.
+  double eigen_ratio_threshold = 0.1;
   // Fewer valid returns than this: degenerate whatever the ratio (too little to match).
   int min_returns = 20;
 };
