@@ -15,3 +15,15 @@ doa_test(NAME m10p_sources_test
 doa_test(NAME can_odom_sources_test
   SOURCES can_sources_test.cc
   DEPS doa::can_odom_io Threads::Threads)
+doa_test(NAME inspect_test SOURCES inspect_test.cc DEPS doa::inspect)
+
+# The doa-inspect binary on the committed samples: the last line is the machine-readable summary.
+if(DOA_BUILD_TESTS AND TARGET doa-inspect)
+  set(samples ${PROJECT_SOURCE_DIR}/tools/inspect/samples)
+  add_test(NAME doa_inspect_m10p_cli COMMAND doa-inspect m10p ${samples}/m10p.bin)
+  set_tests_properties(doa_inspect_m10p_cli PROPERTIES PASS_REGULAR_EXPRESSION
+    "\nscans=2 points=3334 valid_points=3228 resyncs=0 bad_length=0 bad_tail=0\n$")
+  add_test(NAME doa_inspect_candump_cli COMMAND doa-inspect candump ${samples}/odom.candump)
+  set_tests_properties(doa_inspect_candump_cli PROPERTIES PASS_REGULAR_EXPRESSION
+    "\nframes=334 odom_frames=151 unknown=1 final_x_m=0.300000 final_y_m=0.000000 final_yaw_rad=1.572000\n$")
+endif()

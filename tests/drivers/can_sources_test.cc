@@ -29,7 +29,7 @@ class CandumpFrameSourceTest : public ::testing::Test {
                 .string();
     // 1 s of a robot driving straight at 0.5 m/s: 0x311 and 0x221 at 50 Hz, 0x211 at 10 Hz.
     for (int i = 0; i <= 50; ++i) {
-      const std::int64_t stamp = 1'700'000'000'000'000'000 + i * 20'000'000;
+      const std::int64_t stamp = 1'700'000'000'000'000'000 + std::int64_t{i} * 20'000'000;
       const std::int32_t mm = 10 * i;
       frames_.push_back(agilex::EncodeWheelOdometers({mm, mm}, stamp));
       frames_.push_back(agilex::EncodeMotionState({500, 0, 0}, stamp + 1'000'000));
