@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string_view>
 
+#include "nn/factor_source/network_source.h"
 #include "slam/filter_config_toml.h"
 
 namespace doa::offline {
@@ -18,9 +19,10 @@ std::string Usage() {
   --config FILE         TOML file with [slam] settings (slam/README.md); flags override it
   --particles N         number of particles (default 30)
   --seed S              random seed (default 42)
-  --doa NAME            degeneracy source: off|hessian|oracle (default off)
+  --doa NAME            degeneracy source: off|hessian|oracle|network (default off)
   --labels FILE         labels.csv for --doa oracle (default: DIR/labels.csv of a replay folder)
   --weights FILE        weights file for --doa network
+  --engine float|fixed  inference engine of --doa network (default float)
   --hessian-threshold X threshold of the hessian rule (default 0.7)
   --oracle-factor X     a applied by the oracle on degenerate labels (default 0.9)
   --fusion MODE         centroid (eq. 12) | covariance (covariance-weighted form)
@@ -107,6 +109,11 @@ Result<Options> ParseOptions(int argc, char** argv) {
       o.source_options.labels_path = v;
     } else if (flag == "--weights") {
       o.source_options.weights_path = v;
+    } else if (flag == "--engine") {
+      if (v != "float" && v != "fixed") {
+        s = Error{fmt::format("--engine: expected float or fixed, got '{}'", v)};
+      }
+      o.engine = v;
     } else if (flag == "--hessian-threshold") {
       s = ParseDouble(flag, v, o.source_options.hessian_threshold);
     } else if (flag == "--oracle-factor") {
@@ -160,6 +167,13 @@ Result<Options> ParseOptions(int argc, char** argv) {
     }
   }
   if (Status s = slam::ValidateFilterConfig(o.filter); !s.ok()) return s.error();
+  // --doa network --engine fixed is the table's "network-fixed" entry (nn/factor_source).
+  if (o.doa == "network" && o.engine == "fixed") o.doa = "network-fixed";
+  if (o.doa.rfind("network", 0) == 0) {
+    if (Status s = nn::CheckNetworkParticleCount(static_cast<std::size_t>(o.filter.particles));
+        !s.ok())
+      return s.error();
+  }
   return o;
 }
 

@@ -18,6 +18,7 @@ struct Options {
   std::string out_dir;
   std::uint64_t seed = 42;
   std::string doa = "off";
+  std::string engine = "float";  // --engine for --doa network: float | fixed (nn/factor_source)
   slam::DegeneracySourceOptions source_options;
   slam::FilterConfig filter;
   std::size_t max_scans = 0;  // 0 = all
