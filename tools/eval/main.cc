@@ -15,6 +15,10 @@ struct Subcommand {
 constexpr Subcommand kSubcommands[] = {
     {"relations", "relations metric (Kümmerle et al. 2009) of a TUM trajectory",
      doa::eval::RunRelations},
+    {"ate", "absolute trajectory error (shared start and SE(2)-aligned) and RPE",
+     doa::eval::RunAte},
+    {"detection", "degeneracy detection success ratio of factor.csv against labels.csv",
+     doa::eval::RunDetection},
 };
 
 int Usage(std::FILE* out) {

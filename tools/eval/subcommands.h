@@ -7,5 +7,9 @@ namespace doa::eval {
 
 // relations.cc: the Kümmerle et al. 2009 relations metric.
 int RunRelations(int argc, char** argv);
+// ate.cc: ATE (shared start and SE(2)-aligned) and RPE against ground truth (sim engineer).
+int RunAte(int argc, char** argv);
+// detection.cc: detection success ratio of a factor series against labels (sim engineer).
+int RunDetection(int argc, char** argv);
 
 }  // namespace doa::eval

@@ -1,0 +1,1 @@
+doa_benchmark(NAME sim_bench SOURCES sim_bench.cc DEPS doa::sim)
