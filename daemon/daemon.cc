@@ -299,6 +299,7 @@ Status Daemon::StartThreads() {
 
 PoseQuality Daemon::Quality() const {
   if (!last_scan_message_) return PoseQuality::kNone;
+  if (lossless_) return PoseQuality::kTracking;
   if (tracker_->lidar_state() == InputState::kSilent) return PoseQuality::kOdometryOnly;
   if (tracker_->odometry_state() == InputState::kSilent) return PoseQuality::kHeld;
   return PoseQuality::kTracking;
@@ -420,7 +421,9 @@ void Daemon::CollectSnapshot() {
 }
 
 void Daemon::TrackHealth(std::int64_t now_ns) {
-  const HealthTracker::Transition transition = tracker_->Update(health_, now_ns);
+  HealthTracker::Transition transition = tracker_->Update(health_, now_ns);
+  // In a lossless replay the readers wait for the SLAM thread: gaps are expected, not faults.
+  if (lossless_) transition = {};
   if (transition.lidar_changed) {
     switch (tracker_->lidar_state()) {
       case InputState::kSilent: {

@@ -4,3 +4,9 @@ doa_test(NAME daemon_base_test
           sd_notify_test.cc stop_signals_test.cc health_test.cc
   DEPS doa::daemon_base)
 doa_test(NAME daemon_config_test SOURCES config_test.cc map_store_test.cc DEPS doa::daemon)
+
+# End-to-end: the daemon forked on tiny replay folders written with the drivers' encoders.
+doa_library(NAME doa_daemon_test_support SOURCES replay_fixture.cc daemon_harness.cc
+  DEPS GTest::gtest PUBLIC_DEPS doa::daemon doa::m10p doa::can_odom)
+doa_test(NAME daemon_replay_test SOURCES daemon_replay_test.cc
+  DEPS doa::daemon_test_support doa::m10p_io fmt::fmt)

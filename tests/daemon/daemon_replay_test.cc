@@ -1,0 +1,172 @@
+// doa-slamd end to end on a tiny replay folder: played as fast as possible (lossless and
+// deterministic), and played in real time through a pseudo-terminal into the `fd` lidar source
+// with the CAN frames from the candump log, as on a desk.
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "common/monotonic_clock.h"
+#include "daemon/map_store.h"
+#include "daemon_harness.h"
+#include "drivers/m10p/fd_byte_source.h"
+#include "drivers/m10p/m10p_index.h"
+#include "replay_fixture.h"
+#include "temp_dir.h"
+
+namespace doa::daemon::testing {
+namespace {
+
+constexpr auto kRunTimeout = std::chrono::seconds(60);
+
+std::string ReadText(const std::string& path) {
+  std::ifstream file(path);
+  std::stringstream buffer;
+  buffer << file.rdbuf();
+  return buffer.str();
+}
+
+RunOptions ReplayRun(const std::string& folder, const std::string& out, bool fast) {
+  RunOptions run;
+  run.config = SmallTestConfig();
+  run.config_from_file = true;
+  run.config.output.status_log = true;
+  run.replay.folder = folder;
+  run.replay.as_fast_as_possible = fast;
+  run.out_dir = out;
+  run.realtime = false;
+  return run;
+}
+
+// The motion between the first pose and each later one, against the truth's: the filter's
+// map frame starts wherever the first reading puts it.
+void ExpectFollowsTheRoute(const Trajectory& trajectory, const TinyReplayOptions& options,
+                           double tolerance_m, double tolerance_rad) {
+  ASSERT_FALSE(trajectory.empty());
+  const auto truth_at = [&](double stamp_s) {
+    return TinyReplayTruePose(options, SecondsToNs(stamp_s));
+  };
+  const Pose2D first = trajectory.front().pose;
+  const Pose2D first_truth = truth_at(trajectory.front().stamp_s);
+  double worst_m = 0.0;
+  double worst_rad = 0.0;
+  for (const StampedPose& stamped : trajectory) {
+    const Pose2D moved = Between(first, stamped.pose);
+    const Pose2D truth = Between(first_truth, truth_at(stamped.stamp_s));
+    worst_m = std::max(worst_m, std::hypot(moved.x_m - truth.x_m, moved.y_m - truth.y_m));
+    worst_rad = std::max(worst_rad, std::abs(NormalizeAngleRad(moved.yaw_rad - truth.yaw_rad)));
+  }
+  EXPECT_LT(worst_m, tolerance_m);
+  EXPECT_LT(worst_rad, tolerance_rad);
+}
+
+TEST(DaemonReplay, AsFastAsPossibleIsDeterministicAndFollowsTheRoute) {
+  TempDir dir;
+  const TinyReplayOptions options;
+  Result<TinyReplay> replay = WriteTinyReplay(dir.File("replay"), options);
+  ASSERT_TRUE(replay.ok()) << replay.error().message;
+
+  for (const char* out : {"out-a", "out-b"}) {
+    const pid_t pid = ForkDaemon(ReplayRun(dir.File("replay"), dir.File(out), true));
+    ASSERT_EQ(WaitForExit(pid, kRunTimeout), std::optional<int>(0)) << out;
+  }
+  const std::string first = ReadText(dir.File("out-a/trajectory.tum"));
+  EXPECT_EQ(first, ReadText(dir.File("out-b/trajectory.tum")))
+      << "a lossless replay must give the same trajectory every time";
+  const Trajectory trajectory = ReadTrajectory(dir.File("out-a/trajectory.tum"));
+  // Every revolution but the partial first one and the last (no odometry after it).
+  EXPECT_GE(trajectory.size() + 3, replay->revolutions);
+  ExpectFollowsTheRoute(trajectory, options, 0.05, 0.03);
+
+  Result<slam::MapImage> map = LoadMap(dir.File("out-a/map.yaml"));
+  ASSERT_TRUE(map.ok()) << map.error().message;
+  const auto occupied = std::count(map->pixels.begin(), map->pixels.end(), slam::kPixelOccupied);
+  EXPECT_GT(occupied, 100) << "the walls should be in the map";
+
+  // The status log's last line tells the truth about the run.
+  std::istringstream log(ReadText(dir.File("out-a/status.log")));
+  std::string line;
+  std::string last;
+  while (std::getline(log, line)) last = line;
+  EXPECT_NE(last.find("lidar_parse_errors=0"), std::string::npos) << last;
+  EXPECT_NE(last.find("scan_drops=0"), std::string::npos) << last;
+  EXPECT_NE(last.find("odometry_drops=0"), std::string::npos) << last;
+  EXPECT_NE(last.find(fmt::format("slam_scans={} ", trajectory.size())), std::string::npos) << last;
+}
+
+// The lidar bytes go through a pty at the rate m10p.index gives, into the daemon's `fd`
+// source; the CAN log is paced on the same schedule and stamped on receipt. Receive stamps
+// jitter by scheduling delays here, so the result is compared with the lossless replay within
+// a tolerance instead of bit for bit.
+TEST(DaemonReplay, PtyAndCandumpMatchTheLosslessReplay) {
+  TempDir dir;
+  TinyReplayOptions options;
+  options.duration_s = 3.0;
+  Result<TinyReplay> replay = WriteTinyReplay(dir.File("replay"), options);
+  ASSERT_TRUE(replay.ok()) << replay.error().message;
+  const pid_t reference = ForkDaemon(ReplayRun(dir.File("replay"), dir.File("reference"), true));
+  ASSERT_EQ(WaitForExit(reference, kRunTimeout), std::optional<int>(0));
+
+  Result<m10p::PtyPair> pty = m10p::OpenPtyPair();
+  ASSERT_TRUE(pty.ok()) << pty.error().message;
+  Result<std::vector<m10p::PacketRecord>> index =
+      m10p::ReadM10pIndexFile(dir.File("replay/m10p.index"));
+  ASSERT_TRUE(index.ok()) << index.error().message;
+  const std::string bytes = ReadText(dir.File("replay/m10p.bin"));
+
+  const std::int64_t start_ns = MonotonicNowNs() + 1'500'000'000;
+  const std::int64_t origin_ns = index->front().stamp_ns;
+  RunOptions run;
+  run.config = SmallTestConfig();
+  run.config_from_file = true;
+  run.config.lidar.source = "fd";
+  run.config.lidar.device = pty->slave_path;
+  run.config.odometry.source = "candump";
+  run.config.odometry.candump_path = dir.File("replay/odom.candump");
+  run.config.odometry.candump_start_mono_ns = start_ns;
+  run.config.odometry.candump_origin_ns = origin_ns;
+  run.out_dir = dir.File("pty");
+  run.realtime = false;
+  const pid_t pid = ForkDaemon(run, {pty->master_fd});
+  ASSERT_TRUE(WaitForSocket(dir.File("pty/doa-slamd.sock"), std::chrono::seconds(10)));
+  for (std::size_t i = 0; i < index->size(); ++i) {
+    const std::size_t begin = (*index)[i].offset_bytes;
+    const std::size_t end = i + 1 < index->size() ? (*index)[i + 1].offset_bytes : bytes.size();
+    SleepUntil(start_ns + ((*index)[i].stamp_ns - origin_ns));
+    ASSERT_EQ(::write(pty->master_fd, bytes.data() + begin, end - begin),
+              static_cast<ssize_t>(end - begin));
+  }
+  // Let the last revolution's odometry arrive, then hang up: the daemon saves and exits 0.
+  SleepUntil(MonotonicNowNs() + 300'000'000);
+  ::close(pty->master_fd);
+  ASSERT_EQ(WaitForExit(pid, kRunTimeout), std::optional<int>(0));
+
+  const Trajectory expected = ReadTrajectory(dir.File("reference/trajectory.tum"));
+  const Trajectory actual = ReadTrajectory(dir.File("pty/trajectory.tum"));
+  ASSERT_FALSE(expected.empty());
+  EXPECT_LE(std::max(actual.size(), expected.size()) - std::min(actual.size(), expected.size()),
+            1U);
+  // Same scans, stamped on the pty side at their index time plus the delivery delay.
+  const double shift_s = NsToSeconds(start_ns - origin_ns);
+  std::size_t compared = 0;
+  for (const StampedPose& pose : actual) {
+    const double stamp_s = pose.stamp_s - shift_s;
+    const auto match = std::min_element(expected.begin(), expected.end(), [&](auto& a, auto& b) {
+      return std::abs(a.stamp_s - stamp_s) < std::abs(b.stamp_s - stamp_s);
+    });
+    if (std::abs(match->stamp_s - stamp_s) > 0.02) continue;  // a revolution only one side has
+    ++compared;
+    EXPECT_NEAR(pose.pose.x_m, match->pose.x_m, 0.03) << stamp_s;
+    EXPECT_NEAR(pose.pose.y_m, match->pose.y_m, 0.03) << stamp_s;
+    EXPECT_NEAR(NormalizeAngleRad(pose.pose.yaw_rad - match->pose.yaw_rad), 0.0, 0.02) << stamp_s;
+  }
+  EXPECT_GE(compared + 2, expected.size());
+  EXPECT_TRUE(LoadMap(dir.File("pty/map.yaml")).ok());
+}
+
+}  // namespace
+}  // namespace doa::daemon::testing
