@@ -22,7 +22,7 @@ TokenInput BuildToken(std::span<const Pose2D, kParticles> motion_poses,
   const double heading = std::atan2(sum_sin, sum_cos);
   const double c = std::cos(heading);
   const double s = std::sin(heading);
-  const double scale = input_scale_per_m;
+  const double scale = static_cast<double>(input_scale_per_m);
 
   TokenInput token;
   auto put = [&](int point, const Pose2D& p) {
