@@ -4,3 +4,5 @@ doa_test(NAME sim_test
   DEPS doa::sim)
 # Replay folders against the other modules' readers (drivers, CARMEN reader, the oracle's labels).
 doa_test(NAME sim_replay_test SOURCES replay_test.cc DEPS doa::sim doa::slam doa::carmen)
+# doa-eval's ate and detection metrics (tools/eval/ate*, detection*).
+doa_test(NAME sim_eval_test SOURCES eval_metrics_test.cc DEPS doa::eval_sim)
