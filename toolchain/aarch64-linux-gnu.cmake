@@ -21,5 +21,9 @@ set(CMAKE_PREFIX_PATH /usr/lib/aarch64-linux-gnu/cmake)
 set(ENV{PKG_CONFIG_LIBDIR} "/usr/lib/aarch64-linux-gnu/pkgconfig:/usr/share/pkgconfig")
 set(ENV{PKG_CONFIG_PATH} "")
 
-# ctest runs the cross-built tests in user-mode emulation with the multiarch sysroot.
-set(CMAKE_CROSSCOMPILING_EMULATOR qemu-aarch64;-L;/usr/aarch64-linux-gnu)
+# ctest runs the cross-built tests in user-mode emulation. The loader and libc must come from
+# one glibc build: with -L /usr/aarch64-linux-gnu the loader is libc6-arm64-cross's while
+# ld.so.cache hands out libc6:arm64's libc.so.6 (a different Debian revision), and every
+# pthread_create then spins forever. -L / uses the multiarch :arm64 set (loader, libc, gtest)
+# consistently.
+set(CMAKE_CROSSCOMPILING_EMULATOR qemu-aarch64;-L;/)
