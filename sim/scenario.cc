@@ -268,6 +268,7 @@ Status ParseEvaluation(const toml::table& table, const std::string& file, Evalua
   Section s(table, "[evaluation] ", file);
   DOA_TRY(s.Number("linear_update_m", eval.linear_update_m, 0.0, 100.0));
   DOA_TRY(s.Number("angular_update_rad", eval.angular_update_rad, 0.0, 10.0));
+  DOA_TRY(s.Integer("beam_step", eval.beam_step, 1, 100));
   return s.Finish();
 }
 

@@ -34,6 +34,9 @@ struct Region {
 struct EvaluationHints {
   double linear_update_m = 0.05;
   double angular_update_rad = 0.05;
+  // Match with every n-th of the M10P's ≈ 1667 beams (417 beams, 0.86°: still more than the
+  // 180/360 beams of the logs GMapping was tuned on) to keep evaluations fast.
+  int beam_step = 4;
 };
 
 struct Scenario {

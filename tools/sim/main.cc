@@ -6,15 +6,21 @@
 //        lidar_packets=… can_frames=… wall_s=… realtime_ratio=… out=…`
 //   doa-sim list                 the scenarios in sim/scenarios (or $DOA_SCENARIO_DIR)
 //   doa-sim check --scenario X   loads and plans a scenario, prints its route length and duration
+//   doa-sim odometry --replay DIR --out FILE.tum
+//       the wheel odometry of a replay folder at each scan's stamp, decoded through the real
+//       drivers (the "odometry only" baseline for doa-eval ate)
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <optional>
 #include <string>
 
 #include "common/monotonic_clock.h"
+#include "common/tum_trajectory.h"
+#include "sim/replay_reader.h"
 #include "sim/replay_writer.h"
 #include "sim/scenario.h"
 #include "sim/simulator.h"
@@ -27,13 +33,15 @@ int Usage(std::FILE* out) {
   std::fputs(
       "usage: doa-sim run --scenario NAME|FILE --out DIR [--seed S] [--quiet]\n"
       "       doa-sim list\n"
-      "       doa-sim check --scenario NAME|FILE\n",
+      "       doa-sim check --scenario NAME|FILE\n"
+      "       doa-sim odometry --replay DIR --out FILE.tum\n",
       out);
   return out == stdout ? 0 : 2;
 }
 
 struct Args {
   std::string scenario;
+  std::string replay;
   std::string out;
   std::optional<std::uint64_t> seed;
   bool quiet = false;
@@ -52,6 +60,8 @@ bool ParseArgs(int argc, char** argv, Args& args) {
     };
     if (flag == "--scenario") {
       if (!value(args.scenario)) return false;
+    } else if (flag == "--replay") {
+      if (!value(args.replay)) return false;
     } else if (flag == "--out") {
       if (!value(args.out)) return false;
     } else if (flag == "--seed") {
@@ -155,6 +165,39 @@ int Check(const Args& args) {
   return 0;
 }
 
+int Odometry(const Args& args) {
+  if (args.replay.empty() || args.out.empty()) {
+    std::fputs("doa-sim odometry: --replay and --out are required\n", stderr);
+    return 2;
+  }
+  auto reader = doa::sim::ReplayFolderReader::Open(args.replay);
+  if (!reader) {
+    std::fprintf(stderr, "doa-sim: %s\n", reader.error().message.c_str());
+    return 1;
+  }
+  doa::Trajectory trajectory;
+  auto joined = std::make_unique<doa::sim::JoinedScan>();
+  for (;;) {
+    auto next = (*reader)->Next(*joined);
+    if (!next) {
+      std::fprintf(stderr, "doa-sim: %s\n", next.error().message.c_str());
+      return 1;
+    }
+    if (!*next) break;
+    trajectory.push_back(
+        {static_cast<double>(joined->scan.first_stamp_ns) * 1e-9, joined->odometry_pose});
+  }
+  if (doa::Status s = doa::WriteTumFile(args.out, trajectory); !s) {
+    std::fprintf(stderr, "doa-sim: %s\n", s.error().message.c_str());
+    return 1;
+  }
+  const doa::sim::ReplayReaderStats stats = (*reader)->stats();
+  std::printf("poses=%zu can_frames=%llu rejected_jumps=%llu out=%s\n", trajectory.size(),
+              static_cast<unsigned long long>(stats.can_frames_fed),
+              static_cast<unsigned long long>(stats.odometry.rejected_jumps), args.out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -166,6 +209,7 @@ int main(int argc, char** argv) {
   if (command == "run") return Run(args);
   if (command == "list") return List();
   if (command == "check") return Check(args);
+  if (command == "odometry") return Odometry(args);
   std::fprintf(stderr, "doa-sim: unknown command '%s'\n", command.c_str());
   return Usage(stderr);
 }
