@@ -117,7 +117,7 @@ class Daemon final : public ControlServer::Handler {
   SystemdNotifier notifier_;
   std::unique_ptr<ControlServer> server_;
   std::optional<MapStore> map_store_;
-  std::unique_ptr<Channel<LaserScan>> scans_;
+  std::unique_ptr<Channel<ReceivedScan>> scans_;
   std::unique_ptr<Channel<OdometrySample>> odometry_;
   std::unique_ptr<slam::ParticleFilter> filter_;
   std::unique_ptr<slam::DegeneracySource> source_;
@@ -233,7 +233,7 @@ Status Daemon::Start() {
   auto inputs = OpenInputs(config_, options_.replay);
   if (!inputs.ok()) return inputs.error();
 
-  scans_ = std::make_unique<Channel<LaserScan>>(
+  scans_ = std::make_unique<Channel<ReceivedScan>>(
       static_cast<std::size_t>(config_.queues.scan_capacity), PolicyOf(config_.queues.scan_full));
   odometry_ = std::make_unique<Channel<OdometrySample>>(
       static_cast<std::size_t>(config_.queues.odometry_capacity),

@@ -9,7 +9,7 @@
 namespace doa::daemon {
 
 LidarReader::LidarReader(std::unique_ptr<m10p::ByteSource> source,
-                         const LidarReaderOptions& options, Channel<LaserScan>& scans,
+                         const LidarReaderOptions& options, Channel<ReceivedScan>& scans,
                          LidarHealth& health)
     : source_(std::move(source)),
       options_(options),
@@ -51,13 +51,15 @@ void LidarReader::Run(const std::atomic<bool>& stop) {
 }
 
 void LidarReader::OnScan(const LaserScan& scan) {
+  outgoing_.scan = scan;
+  outgoing_.received_wall_ns = MonotonicNowNs();
   if (options_.lossless) {
-    if (!scans_.push_waiting(scan, *stop_)) return;
-  } else if (!scans_.try_push(scan)) {
+    if (!scans_.push_waiting(outgoing_, *stop_)) return;
+  } else if (!scans_.try_push(outgoing_)) {
     health_.scan_drops.Set(scans_.drops());
   }
   health_.scans.Add();
-  health_.last_scan_wall_ns.Set(MonotonicNowNs());
+  health_.last_scan_wall_ns.Set(outgoing_.received_wall_ns);
 }
 
 void LidarReader::PublishCounters() {

@@ -18,6 +18,13 @@
 
 namespace doa::daemon {
 
+// A revolution as it travels to the SLAM thread: with the CLOCK_MONOTONIC time it was
+// completed, from which its wait for odometry is measured (its own stamps may be a replay's).
+struct ReceivedScan {
+  LaserScan scan;
+  std::int64_t received_wall_ns = 0;
+};
+
 struct LidarReaderOptions {
   m10p::ScanAssemblerOptions assembler;
   std::chrono::milliseconds read_timeout{50};
@@ -27,7 +34,7 @@ struct LidarReaderOptions {
 class LidarReader final : private m10p::ScanSink {
  public:
   LidarReader(std::unique_ptr<m10p::ByteSource> source, const LidarReaderOptions& options,
-              Channel<LaserScan>& scans, LidarHealth& health);
+              Channel<ReceivedScan>& scans, LidarHealth& health);
 
   // The thread body: returns once `stop` is set (after RequestShutdown) or the stream ended.
   void Run(const std::atomic<bool>& stop);
@@ -47,10 +54,11 @@ class LidarReader final : private m10p::ScanSink {
 
   std::unique_ptr<m10p::ByteSource> source_;
   LidarReaderOptions options_;
-  Channel<LaserScan>& scans_;
+  Channel<ReceivedScan>& scans_;
   LidarHealth& health_;
   m10p::M10pDecoder decoder_;
   const std::atomic<bool>* stop_ = nullptr;
+  ReceivedScan outgoing_;  // the copy handed to the channel (16 kB: not on the stack)
   std::atomic<bool> ended_{false};
   mutable std::mutex error_mutex_;
   std::string last_error_;

@@ -7,7 +7,7 @@
 namespace doa::daemon {
 
 SlamWorker::SlamWorker(slam::ParticleFilter& filter, slam::DegeneracySource& source,
-                       Channel<LaserScan>& scans, Channel<OdometrySample>& odometry,
+                       Channel<ReceivedScan>& scans, Channel<OdometrySample>& odometry,
                        const SlamWorkerOptions& options, SlamHealth& health)
     : filter_(filter),
       source_(source),
@@ -29,7 +29,6 @@ void SlamWorker::Run(const std::atomic<bool>& stop, const std::atomic<bool>& lid
       const bool lidar_done = lidar_ended.load(std::memory_order_acquire);
       if (scans_.try_pop(pending_)) {
         has_pending_ = true;
-        pending_since_wall_ns_ = MonotonicNowNs();
       } else if (lidar_done) {
         finished_.store(true, std::memory_order_release);
         return;
@@ -61,7 +60,7 @@ void SlamWorker::PullOdometry(std::int64_t stamp_ns) {
 }
 
 SlamWorker::Step SlamWorker::TryProcessPending(bool odometry_ended, std::int64_t now_wall_ns) {
-  const std::int64_t stamp_ns = pending_.first_stamp_ns;
+  const std::int64_t stamp_ns = pending_.scan.first_stamp_ns;
   PullOdometry(stamp_ns);
   const OdometryAt at = ring_.At(stamp_ns);
   switch (at.lookup) {
@@ -81,7 +80,7 @@ SlamWorker::Step SlamWorker::TryProcessPending(bool odometry_ended, std::int64_t
   }
   // The odometry after the scan's stamp has not arrived yet.
   const bool waited_enough =
-      odometry_ended || (!options_.lossless && now_wall_ns - pending_since_wall_ns_ >
+      odometry_ended || (!options_.lossless && now_wall_ns - pending_.received_wall_ns >
                                                    SecondsToNs(options_.sync.max_odometry_wait_s));
   if (!waited_enough) return Step::kWaiting;
   if (options_.sync.late_odometry == "extrapolate" && !ring_.empty() &&
@@ -99,7 +98,7 @@ void SlamWorker::Process(const Pose2D& odometry_pose) {
   has_pending_ = false;
   const std::int64_t start_ns = MonotonicNowNs();
   // The two-phase form of ParticleFilter::ProcessReading, to see the update's outcome.
-  if (filter_.AddReading(pending_, odometry_pose)) {
+  if (filter_.AddReading(pending_.scan, odometry_pose)) {
     const double factor = source_.FactorFor(filter_.PendingUpdate());
     const slam::UpdateOutcome outcome = filter_.CompleteUpdate(factor);
     health_.updates.Add();
@@ -113,7 +112,7 @@ void SlamWorker::Process(const Pose2D& odometry_pose) {
     health_.last_update_wall_ns.Set(end_ns);
   }
   ++readings_;
-  latest_.Store({pending_.first_stamp_ns, filter_.BestPose(), odometry_pose, readings_});
+  latest_.Store({pending_.scan.first_stamp_ns, filter_.BestPose(), odometry_pose, readings_});
   health_.scans_processed.Add();
   health_.last_scan_wall_ns.Set(MonotonicNowNs());
 }

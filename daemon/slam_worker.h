@@ -20,6 +20,7 @@
 #include "daemon/channel.h"
 #include "daemon/config.h"
 #include "daemon/health.h"
+#include "daemon/lidar_reader.h"
 #include "daemon/odometry_ring.h"
 #include "daemon/seqlock.h"
 #include "slam/degeneracy_source.h"
@@ -51,7 +52,7 @@ struct SlamWorkerOptions {
 class SlamWorker {
  public:
   SlamWorker(slam::ParticleFilter& filter, slam::DegeneracySource& source,
-             Channel<LaserScan>& scans, Channel<OdometrySample>& odometry,
+             Channel<ReceivedScan>& scans, Channel<OdometrySample>& odometry,
              const SlamWorkerOptions& options, SlamHealth& health);
   ~SlamWorker();
   SlamWorker(const SlamWorker&) = delete;
@@ -82,14 +83,13 @@ class SlamWorker {
 
   slam::ParticleFilter& filter_;
   slam::DegeneracySource& source_;
-  Channel<LaserScan>& scans_;
+  Channel<ReceivedScan>& scans_;
   Channel<OdometrySample>& odometry_;
   SlamWorkerOptions options_;
   SlamHealth& health_;
   OdometryRing ring_;
-  LaserScan pending_;
+  ReceivedScan pending_;
   bool has_pending_ = false;
-  std::int64_t pending_since_wall_ns_ = 0;
   Seqlock<ScanPose> latest_;
   std::uint64_t readings_ = 0;
   std::atomic<bool> finished_{false};

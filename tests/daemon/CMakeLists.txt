@@ -10,3 +10,5 @@ doa_library(NAME doa_daemon_test_support SOURCES replay_fixture.cc daemon_harnes
   DEPS GTest::gtest PUBLIC_DEPS doa::daemon doa::m10p doa::can_odom)
 doa_test(NAME daemon_replay_test SOURCES daemon_replay_test.cc
   DEPS doa::daemon_test_support doa::m10p_io fmt::fmt)
+doa_test(NAME daemon_fault_test SOURCES daemon_fault_test.cc
+  DEPS doa::daemon_test_support doa::m10p_io fmt::fmt)
