@@ -6,6 +6,9 @@ JOBS ?= $(shell nproc)
 WERROR := $(if $(filter true 1 yes,$(CI)),ON,OFF)
 STAGE := ./toolchain/stage
 FUZZ_SECONDS ?= 20
+# ccache: rewrite absolute paths under the checkout so a fresh clone elsewhere reuses the cache.
+export CCACHE_BASEDIR := $(CURDIR)
+export CCACHE_NOHASHDIR := true
 
 .PHONY: help deps demo test test-native test-aarch64 test-fuzz test-board board-budgets test-asan test-tsan \
         test-sanitizers build build-aarch64 bench fuzz format format-check tidy package train clean
