@@ -17,3 +17,5 @@ doa_library(NAME doa_daemon
 doa_executable(NAME doa-slamd SOURCES main.cc DEPS doa::daemon)
 target_compile_definitions(doa-slamd PRIVATE DOA_VERSION="${PROJECT_VERSION}")
 doa_executable(NAME doa-slamctl SOURCES slamctl_main.cc DEPS doa::daemon_base)
+
+install(TARGETS doa-slamd doa-slamctl RUNTIME DESTINATION bin COMPONENT daemon)

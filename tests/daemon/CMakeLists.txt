@@ -12,3 +12,4 @@ doa_test(NAME daemon_replay_test SOURCES daemon_replay_test.cc
   DEPS doa::daemon_test_support doa::m10p_io fmt::fmt)
 doa_test(NAME daemon_fault_test SOURCES daemon_fault_test.cc
   DEPS doa::daemon_test_support doa::m10p_io fmt::fmt)
+doa_test(NAME daemon_firmware_test SOURCES firmware_test.cc)
