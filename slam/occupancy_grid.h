@@ -23,7 +23,8 @@ struct Cell {
   std::uint16_t visits = 0;
 
   // occupancy > 0.1 (GMapping's fullness threshold), exactly as n / v > 0.1 in doubles.
-  bool IsOccupied() const { return visits != 0 && 10U * hits > visits; }
+  // (hits ≤ visits, so a never-visited cell is not occupied.)
+  bool IsOccupied() const { return 10U * hits > visits; }
   // occupancy < 0.1 or unknown (GMapping reads an unknown cell as −1).
   bool IsFreeOrUnknown() const { return visits == 0 || 10U * hits < visits; }
 };

@@ -71,13 +71,16 @@ ScanMatcher::ScanMatcher(const MatcherConfig& config, const Pose2D& laser_mount)
       inv_sigma_(1.0 / config.sigma),
       inv_lsigma_(1.0 / config.lsigma) {}
 
-template <bool kWithLikelihood>
+template <bool kWithLikelihood, int kFixedK>
 ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet& beams,
                                          const Pose2D& pose) const {
   const Pose2D lp = Compose(pose, laser_mount_);
   const double c = std::cos(lp.yaw_rad);
   const double s = std::sin(lp.yaw_rad);
-  const int k = config_.kernel_size;
+  // kFixedK ≥ 0 lets the compiler unroll the (2k+1)² search for GMapping's kernelSize 1.
+  const int k = kFixedK >= 0 ? kFixedK : config_.kernel_size;
+  const double delta = map.delta_m();
+  const double mean_unit = map.delta_m() / 65536.0;
   const double no_hit = -0.5 * inv_lsigma_;
   ScoreAndLikelihood result;
   for (std::uint32_t b = 0; b < beams.count; ++b) {
@@ -90,31 +93,51 @@ ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet
     // The cell one free step back along the beam, relative to the hit cell.
     const int ofx = map.CellIndex(fx) - ihx;
     const int ofy = map.CellIndex(fy) - ihy;
+    // The hit relative to the centre of its cell: cell (ihx + dx, ihy + dy) has its mean at
+    // (dx·delta + mean_dx·unit, ...) from there.
+    const double rx = hx - map.CellCentre(ihx);
+    const double ry = hy - map.CellCentre(ihy);
     double best_d2 = std::numeric_limits<double>::infinity();
-    auto consider = [&](int ix, int iy, const Cell& cell) {
-      if (!cell.IsOccupied()) return;
-      if (!map.At(ix + ofx, iy + ofy).IsFreeOrUnknown()) return;
-      const double mx = hx - map.MeanX(ix, cell);
-      const double my = hy - map.MeanY(iy, cell);
-      best_d2 = std::min(best_d2, mx * mx + my * my);
+    // Distance first (cheap), the free-cell check only when the cell would be the new best:
+    // the same minimum over the cells that pass both tests, with fewer lookups.
+    auto closer = [&](int dx, int dy, const Cell& cell, double& d2) {
+      const double mx = rx - static_cast<double>(dx) * delta - cell.mean_dx * mean_unit;
+      const double my = ry - static_cast<double>(dy) * delta - cell.mean_dy * mean_unit;
+      d2 = mx * mx + my * my;
+      return d2 < best_d2;
     };
     const int lx = ihx & kTileMask;
     const int ly = ihy & kTileMask;
-    if (lx >= k && lx < kTileSize - k && ly >= k && ly < kTileSize - k) {
-      // The whole search window is inside one tile: one tile lookup instead of (2k+1)².
-      const Tile* tile = map.TileFor(ihx, ihy);
-      if (tile != nullptr) {
-        for (int dy = -k; dy <= k; ++dy) {
-          for (int dx = -k; dx <= k; ++dx) {
-            const int ix = ihx + dx;
-            const int iy = ihy + dy;
-            consider(ix, iy, tile->cells[OccupancyGrid::LocalIndex(ix, iy)]);
-          }
+    const Tile* tile = nullptr;
+    if (lx >= k && lx < kTileSize - k && ly >= k && ly < kTileSize - k &&
+        (tile = map.TileFor(ihx, ihy)) != nullptr) {
+      // The search window lies in one tile: address its cells directly.
+      const Cell* centre = &tile->cells[OccupancyGrid::LocalIndex(ihx, ihy)];
+      const bool free_inside =
+          lx + ofx >= k && lx + ofx < kTileSize - k && ly + ofy >= k && ly + ofy < kTileSize - k;
+      const Cell* free_centre = free_inside ? centre + (ofy * kTileSize + ofx) : nullptr;
+#pragma GCC unroll 5
+      for (int dy = -k; dy <= k; ++dy) {
+#pragma GCC unroll 5
+        for (int dx = -k; dx <= k; ++dx) {
+          const Cell& cell = centre[dy * kTileSize + dx];
+          double d2 = 0.0;
+          if (!cell.IsOccupied() || !closer(dx, dy, cell, d2)) continue;
+          const Cell& free_cell = free_centre != nullptr ? free_centre[dy * kTileSize + dx]
+                                                         : map.At(ihx + dx + ofx, ihy + dy + ofy);
+          if (free_cell.IsFreeOrUnknown()) best_d2 = d2;
         }
       }
+    } else if (tile == nullptr && lx >= k && lx < kTileSize - k && ly >= k && ly < kTileSize - k) {
+      // Unknown tile: nothing to match.
     } else {
       for (int dy = -k; dy <= k; ++dy) {
-        for (int dx = -k; dx <= k; ++dx) consider(ihx + dx, ihy + dy, map.At(ihx + dx, ihy + dy));
+        for (int dx = -k; dx <= k; ++dx) {
+          const Cell& cell = map.At(ihx + dx, ihy + dy);
+          double d2 = 0.0;
+          if (!cell.IsOccupied() || !closer(dx, dy, cell, d2)) continue;
+          if (map.At(ihx + dx + ofx, ihy + dy + ofy).IsFreeOrUnknown()) best_d2 = d2;
+        }
       }
     }
     const bool found = best_d2 < std::numeric_limits<double>::infinity();
@@ -127,6 +150,13 @@ ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet
     }
   }
   return result;
+}
+
+template <bool kWithLikelihood>
+ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet& beams,
+                                         const Pose2D& pose) const {
+  if (config_.kernel_size == 1) return Evaluate<kWithLikelihood, 1>(map, beams, pose);
+  return Evaluate<kWithLikelihood, -1>(map, beams, pose);
 }
 
 double ScanMatcher::Score(const OccupancyGrid& map, const BeamSet& beams,

@@ -67,6 +67,9 @@ class ScanMatcher {
   template <bool kWithLikelihood>
   ScoreAndLikelihood Evaluate(const OccupancyGrid& map, const BeamSet& beams,
                               const Pose2D& pose) const;
+  template <bool kWithLikelihood, int kFixedK>
+  ScoreAndLikelihood Evaluate(const OccupancyGrid& map, const BeamSet& beams,
+                              const Pose2D& pose) const;
 
   MatcherConfig config_;
   Pose2D laser_mount_;

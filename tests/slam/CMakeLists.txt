@@ -1,3 +1,4 @@
 doa_test(NAME slam_test
   SOURCES occupancy_grid_test.cc scan_matcher_test.cc resampling_test.cc particle_filter_test.cc
-  DEPS doa::slam doa::common)
+          carmen_reader_test.cc tools_test.cc
+  DEPS doa::slam doa::slam_toml doa::carmen doa::eval_metrics doa::common ZLIB::ZLIB)

@@ -4,11 +4,13 @@
 //   updates=N scans=N wall_s=X ms_per_update_p50=X ms_per_update_p99=X peak_rss_mb=X
 #include <fmt/format.h>
 #include <sys/resource.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -29,11 +31,23 @@ double PeakRssMb() {
   return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
+// CPU time of this thread: on a shared machine it is a steadier measure than wall time.
+std::int64_t ThreadCpuNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
 double Percentile(std::vector<double> values, double p) {
   if (values.empty()) return 0.0;
   std::sort(values.begin(), values.end());
   const auto rank = static_cast<std::size_t>(p * static_cast<double>(values.size() - 1) + 0.5);
   return values[std::min(rank, values.size() - 1)];
+}
+
+double LoadAverage() {
+  double load[1] = {0.0};
+  return getloadavg(load, 1) == 1 ? load[0] : -1.0;
 }
 
 int Fail(const std::string& message) {
@@ -80,6 +94,7 @@ int main(int argc, char** argv) {
   const bool progress = !opt.quiet && isatty(STDERR_FILENO) != 0;
   auto reading = std::make_unique<carmen::LaserReading>();
   std::vector<double> update_ms;
+  std::vector<double> update_cpu_ms;
   std::string factor_csv = "t,a,source\n";
   const std::int64_t start_ns = MonotonicNowNs();
   std::int64_t last_progress_ns = start_ns;
@@ -90,10 +105,12 @@ int main(int argc, char** argv) {
     if (!next.value()) break;
     ++scans;
     const std::int64_t t0 = MonotonicNowNs();
+    const std::int64_t c0 = ThreadCpuNs();
     double a = 0.0;
     const bool updated = filter.ProcessReading(reading->scan, reading->odometry, degeneracy, &a);
     if (updated) {
       update_ms.push_back(static_cast<double>(MonotonicNowNs() - t0) * 1e-6);
+      update_cpu_ms.push_back(static_cast<double>(ThreadCpuNs() - c0) * 1e-6);
       factor_csv += fmt::format("{:.6f},{:.6f},{}\n", NsToSeconds(reading->scan.first_stamp_ns), a,
                                 degeneracy.Name());
     }
@@ -126,7 +143,8 @@ int main(int argc, char** argv) {
   const slam::FilterStats stats = filter.Stats();
   std::printf(
       "log=%s particles=%d seed=%llu doa=%s resamples=%llu mean_neff=%.2f "
-      "stamps_backwards=%zu tiles=%zu\n",
+      "stamps_backwards=%zu tiles=%zu cpu_ms_per_update_p50=%.2f cpu_ms_per_update_p99=%.2f "
+      "load_avg_1m=%.2f\n",
       opt.log_path.c_str(), opt.filter.particles, static_cast<unsigned long long>(opt.seed),
       opt.doa.c_str(), static_cast<unsigned long long>(stats.resamples),
       stats.updates > 0 ? stats.neff_sum / static_cast<double>(stats.updates) : 0.0,

@@ -33,6 +33,7 @@ std::string Usage() {
   --register-beam-step K  trace every K-th beam into the map (default 1)
   --max-range M         sensor range limit, m (default: scan max - 0.01)
   --max-urange M        range used for mapping and matching, m (default: max range)
+  --no-return-clears B  true: no-return beams clear free space up to the usable range
   --workers N           extra threads for per-particle matching (default 0)
   --max-scans N         stop after N scans
   --no-map              do not write the map files
@@ -138,6 +139,12 @@ Result<Options> ParseOptions(int argc, char** argv) {
       s = ParseInteger(flag, v, o.filter.register_beam_step);
     } else if (flag == "--max-range") {
       s = ParseDouble(flag, v, o.filter.max_range_m);
+    } else if (flag == "--no-return-clears") {
+      if (v == "true" || v == "false") {
+        o.filter.no_return_clears = v == "true";
+      } else {
+        s = Error{fmt::format("--no-return-clears: expected true or false, got '{}'", v)};
+      }
     } else if (flag == "--max-urange") {
       s = ParseDouble(flag, v, o.filter.max_urange_m);
     } else if (flag == "--workers") {

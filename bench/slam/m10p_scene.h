@@ -1,0 +1,50 @@
+// The benchmarks' scene: the synthetic room of the slam tests seen by an M10P-like lidar
+// (1667 beams over 360°, 25 m, 1 cm noise) along a loop, and a filter warmed up on it.
+#pragma once
+
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "slam/particle_filter.h"
+#include "tests/slam/synthetic_world.h"
+
+namespace doa::slam::bench {
+
+inline constexpr int kM10pBeams = 1667;
+
+struct Scene {
+  std::vector<Pose2D> poses;
+  std::vector<LaserScan> scans;
+};
+
+// `count` poses on an ellipse through the room, 5 cm and ~1.5° apart (dense updates).
+inline Scene MakeScene(int count) {
+  Scene scene;
+  std::mt19937 prng(42);
+  const auto world = testing::RoomWorld();
+  for (int i = 0; i < count; ++i) {
+    const double t = 0.02 * i;
+    const Pose2D pose{2.5 * std::cos(t), 1.2 * std::sin(t) - 1.2, t + 1.5707963};
+    scene.poses.push_back(pose);
+    LaserScan scan = testing::MakeScan(world, pose, kM10pBeams, 2.0 * std::numbers::pi, 0.01, &prng,
+                                       static_cast<std::int64_t>(i) * 170'000'000);
+    scan.max_range_m = 25.0F;
+    scene.scans.push_back(scan);
+  }
+  return scene;
+}
+
+// The settings measured: 30 particles, updates on every reading of the scene; beam decimation
+// as documented in slam/README.md for the M10P.
+inline FilterConfig M10pConfig(int beam_step, int register_beam_step) {
+  FilterConfig c;
+  c.particles = 30;
+  c.linear_update_m = 0.0;
+  c.angular_update_rad = 0.0;
+  c.matcher.beam_step = beam_step;
+  c.register_beam_step = register_beam_step;
+  return c;
+}
+
+}  // namespace doa::slam::bench
