@@ -27,3 +27,4 @@ if(DOA_BUILD_TESTS AND TARGET doa-inspect)
   set_tests_properties(doa_inspect_candump_cli PROPERTIES PASS_REGULAR_EXPRESSION
     "\nframes=334 odom_frames=151 unknown=1 final_x_m=0.300000 final_y_m=0.000000 final_yaw_rad=1.572000\n$")
 endif()
+doa_test(NAME m10p_allocation_test SOURCES decoder_allocation_test.cc DEPS doa::m10p)
