@@ -40,8 +40,24 @@ __extension__ typedef __int128 Int128;
 // to int32. The 128-bit product is exact for any int64 accumulator, so no overflow case exists;
 // callers clamp further to int16 where the next layer needs it.
 inline std::int32_t Requantize(std::int64_t acc, QuantMultiplier m) noexcept {
-  const Int128 product = static_cast<Int128>(acc) * m.multiplier;
   const int total_shift = 31 - m.shift;  // in [1, 100] by QuantizeMultiplier
+  // Fast path with the same result: a layer's int32 accumulator times M < 2^31 fits in 62 bits,
+  // and magnitude + half stays below 2^63.
+  if (acc >= std::numeric_limits<std::int32_t>::min() &&
+      acc <= std::numeric_limits<std::int32_t>::max() && total_shift <= 62) {
+    const std::int64_t p = acc * m.multiplier;
+    const std::int64_t half = std::int64_t{1} << (total_shift - 1);
+    const std::int64_t magnitude = ((p < 0 ? -p : p) + half) >> total_shift;
+    const std::int64_t rounded = p < 0 ? -magnitude : magnitude;
+    if (rounded > std::numeric_limits<std::int32_t>::max()) {
+      return std::numeric_limits<std::int32_t>::max();
+    }
+    if (rounded < std::numeric_limits<std::int32_t>::min()) {
+      return std::numeric_limits<std::int32_t>::min();
+    }
+    return static_cast<std::int32_t>(rounded);
+  }
+  const Int128 product = static_cast<Int128>(acc) * m.multiplier;
   const Int128 half = static_cast<Int128>(1) << (total_shift - 1);
   const Int128 magnitude = ((product < 0 ? -product : product) + half) >> total_shift;
   const Int128 rounded = product < 0 ? -magnitude : magnitude;

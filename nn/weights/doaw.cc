@@ -6,8 +6,8 @@
 #include <bit>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <string_view>
 
 #include "common/atomic_file.h"
@@ -367,11 +367,13 @@ Result<DoawFile> ParseDoaw(std::span<const std::uint8_t> b) {
 }
 
 Result<DoawFile> ReadDoawFile(const std::string& path) {
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) return Fail("cannot open " + path + ": " + ec.message());
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
   std::ifstream in(path, std::ios::binary);
-  if (!in) return Fail("cannot open " + path);
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                  std::istreambuf_iterator<char>());
-  if (in.bad()) return Fail("cannot read " + path);
+  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  if (!in) return Fail("cannot read " + path);
   Result<DoawFile> file = ParseDoaw(bytes);
   if (!file) return Error{file.error().message + " (in " + path + ")"};
   return file;

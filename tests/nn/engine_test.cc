@@ -151,6 +151,24 @@ TEST(RequantizeTest, RoundsHalfAwayFromZeroAndSaturates) {
   }
 }
 
+TEST(RequantizeTest, FastAndWidePathsAgree) {
+  // Accumulators just inside and outside int32 take different paths to the same rounding.
+  std::mt19937 prng(42);
+  std::uniform_real_distribution<double> mult(1e-9, 4.0);
+  for (int i = 0; i < 2000; ++i) {
+    QuantMultiplier q;
+    ASSERT_TRUE(QuantizeMultiplier(mult(prng), &q));
+    const std::int64_t inside = 2147483647 - i;
+    const std::int64_t outside = 2147483648LL + i;
+    const double m = std::ldexp(static_cast<double>(q.multiplier), q.shift - 31);
+    EXPECT_NEAR(Requantize(inside, q),
+                std::min(std::round(static_cast<double>(inside) * m), 2147483647.0), 1.0);
+    EXPECT_NEAR(Requantize(-inside, q),
+                std::max(std::round(-static_cast<double>(inside) * m), -2147483648.0), 1.0);
+    EXPECT_GE(Requantize(outside, q), Requantize(inside, q));
+  }
+}
+
 TEST(SigmoidTableTest, MatchesTheSigmoidWithinOneAndAHalfLsb) {
   for (std::int32_t z = -8 * 4096; z <= 8 * 4096; z += 7) {
     const double expected = 32768.0 / (1.0 + std::exp(-z / 4096.0));

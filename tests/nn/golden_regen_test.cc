@@ -5,7 +5,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 
 #include "nn/torch_model/golden.h"
 #include "tests/nn/test_support.h"
@@ -14,8 +13,13 @@ namespace doa::nn {
 namespace {
 
 std::string ReadAll(const std::string& path) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) return {};
+  std::string bytes(static_cast<std::size_t>(size), '\0');
   std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  return in ? bytes : std::string();
 }
 
 TEST(GoldenRegenerationTest, CommittedGoldensAreReproducible) {
