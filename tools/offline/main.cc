@@ -1,9 +1,7 @@
-// doa-offline: runs the particle filter over a recorded log (CARMEN
-// .clf/.clf.gz, or a replay folder's log.clf) and writes the trajectory (TUM,
-// one pose per scan), the degeneracy factor series and the best particle's map.
-// Its last line is the machine-readable summary:
-//   updates=N scans=N wall_s=X ms_per_update_p50=X ms_per_update_p99=X
-//   peak_rss_mb=X
+// doa-offline: runs the particle filter over a recorded log (CARMEN .clf/.clf.gz, or a replay
+// folder's log.clf) and writes the trajectory (TUM, one pose per scan), the degeneracy factor
+// series and the best particle's map. Its last line is the machine-readable summary:
+//   updates=N scans=N wall_s=X ms_per_update_p50=X ms_per_update_p99=X peak_rss_mb=X
 #include <fmt/format.h>
 #include <sys/resource.h>
 #include <time.h>
@@ -30,12 +28,10 @@ namespace {
 double PeakRssMb() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) /
-         1024.0; // ru_maxrss is in KiB on Linux
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
-// CPU time of this thread: on a shared machine it is a steadier measure than
-// wall time.
+// CPU time of this thread: on a shared machine it is a steadier measure than wall time.
 std::int64_t ThreadCpuNs() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
@@ -43,11 +39,9 @@ std::int64_t ThreadCpuNs() {
 }
 
 double Percentile(std::vector<double> values, double p) {
-  if (values.empty())
-    return 0.0;
+  if (values.empty()) return 0.0;
   std::sort(values.begin(), values.end());
-  const auto rank = static_cast<std::size_t>(
-      p * static_cast<double>(values.size() - 1) + 0.5);
+  const auto rank = static_cast<std::size_t>(p * static_cast<double>(values.size() - 1) + 0.5);
   return values[std::min(rank, values.size() - 1)];
 }
 
@@ -56,22 +50,22 @@ double LoadAverage() {
   return getloadavg(load, 1) == 1 ? load[0] : -1.0;
 }
 
-int Fail(const std::string &message) {
+int Fail(const std::string& message) {
   std::fprintf(stderr, "doa-offline: %s\n", message.c_str());
   return 1;
 }
 
-} // namespace
+}  // namespace
 
-int main(int argc, char **argv) {
+int main(int argc, char** argv) {
   using namespace doa;
   auto parsed = offline::ParseOptions(argc, argv);
   if (!parsed.ok()) {
-    std::fprintf(stderr, "doa-offline: %s\n\n%s",
-                 parsed.error().message.c_str(), offline::Usage().c_str());
+    std::fprintf(stderr, "doa-offline: %s\n\n%s", parsed.error().message.c_str(),
+                 offline::Usage().c_str());
     return 2;
   }
-  offline::Options &opt = parsed.value();
+  offline::Options& opt = parsed.value();
   if (opt.help) {
     std::fputs(offline::Usage().c_str(), stdout);
     return 0;
@@ -79,30 +73,23 @@ int main(int argc, char **argv) {
 
   auto sources = offline::DegeneracySources();
   auto entry = slam::FindDegeneracySource(sources, opt.doa);
-  if (!entry.ok())
-    return Fail(entry.error().message);
-  if (entry.value()->needs_hessian)
-    opt.filter.matcher.compute_hessian = true;
+  if (!entry.ok()) return Fail(entry.error().message);
+  if (entry.value()->needs_hessian) opt.filter.matcher.compute_hessian = true;
   auto source = entry.value()->make(opt.source_options);
-  if (!source.ok())
-    return Fail(source.error().message);
-  slam::DegeneracySource &degeneracy = *source.value();
+  if (!source.ok()) return Fail(source.error().message);
+  slam::DegeneracySource& degeneracy = *source.value();
 
   auto filter_or = slam::ParticleFilter::Create(opt.filter, opt.seed);
-  if (!filter_or.ok())
-    return Fail("configuration: " + filter_or.error().message);
-  slam::ParticleFilter &filter = *filter_or.value();
+  if (!filter_or.ok()) return Fail("configuration: " + filter_or.error().message);
+  slam::ParticleFilter& filter = *filter_or.value();
 
   auto reader_or = carmen::CarmenReader::Open(opt.log_path);
-  if (!reader_or.ok())
-    return Fail(reader_or.error().message);
-  carmen::CarmenReader &reader = reader_or.value();
+  if (!reader_or.ok()) return Fail(reader_or.error().message);
+  carmen::CarmenReader& reader = reader_or.value();
 
   std::error_code ec;
   std::filesystem::create_directories(opt.out_dir, ec);
-  if (ec)
-    return Fail(
-        fmt::format("{}: cannot create: {}", opt.out_dir, ec.message()));
+  if (ec) return Fail(fmt::format("{}: cannot create: {}", opt.out_dir, ec.message()));
 
   const bool progress = !opt.quiet && isatty(STDERR_FILENO) != 0;
   auto reading = std::make_unique<carmen::LaserReading>();
@@ -114,75 +101,59 @@ int main(int argc, char **argv) {
   std::size_t scans = 0;
   for (;;) {
     auto next = reader.Next(*reading);
-    if (!next.ok())
-      return Fail(next.error().message);
-    if (!next.value())
-      break;
+    if (!next.ok()) return Fail(next.error().message);
+    if (!next.value()) break;
     ++scans;
     const std::int64_t t0 = MonotonicNowNs();
     const std::int64_t c0 = ThreadCpuNs();
     double a = 0.0;
-    const bool updated =
-        filter.ProcessReading(reading->scan, reading->odometry, degeneracy, &a);
+    const bool updated = filter.ProcessReading(reading->scan, reading->odometry, degeneracy, &a);
     if (updated) {
       update_ms.push_back(static_cast<double>(MonotonicNowNs() - t0) * 1e-6);
       update_cpu_ms.push_back(static_cast<double>(ThreadCpuNs() - c0) * 1e-6);
-      factor_csv += fmt::format("{:.6f},{:.6f},{}\n",
-                                NsToSeconds(reading->scan.first_stamp_ns), a,
+      factor_csv += fmt::format("{:.6f},{:.6f},{}\n", NsToSeconds(reading->scan.first_stamp_ns), a,
                                 degeneracy.Name());
     }
     if (progress && t0 - last_progress_ns > 500'000'000) {
       last_progress_ns = t0;
-      std::fprintf(stderr, "\rscans %zu  updates %zu  %.1f ms/update (last)   ",
-                   scans, update_ms.size(),
-                   update_ms.empty() ? 0.0 : update_ms.back());
+      std::fprintf(stderr, "\rscans %zu  updates %zu  %.1f ms/update (last)   ", scans,
+                   update_ms.size(), update_ms.empty() ? 0.0 : update_ms.back());
     }
-    if (opt.max_scans > 0 && scans >= opt.max_scans)
-      break;
+    if (opt.max_scans > 0 && scans >= opt.max_scans) break;
   }
-  if (progress)
-    std::fputs("\n", stderr);
+  if (progress) std::fputs("\n", stderr);
   const double wall_s = static_cast<double>(MonotonicNowNs() - start_ns) * 1e-9;
 
   Trajectory trajectory = filter.BestTrajectory();
-  // TUM consumers expect increasing time; poses keep their own stamps (stable
-  // for equal ones).
-  std::stable_sort(trajectory.begin(), trajectory.end(),
-                   [](const StampedPose &a, const StampedPose &b) {
-                     return a.stamp_s < b.stamp_s;
-                   });
-  if (Status s = WriteTumFile(opt.out_dir + "/trajectory.tum", trajectory);
-      !s.ok()) {
+  // TUM consumers expect increasing time; poses keep their own stamps (stable for equal ones).
+  std::stable_sort(
+      trajectory.begin(), trajectory.end(),
+      [](const StampedPose& a, const StampedPose& b) { return a.stamp_s < b.stamp_s; });
+  if (Status s = WriteTumFile(opt.out_dir + "/trajectory.tum", trajectory); !s.ok()) {
     return Fail(s.error().message);
   }
-  if (Status s = WriteFileAtomically(opt.out_dir + "/factor.csv", factor_csv);
-      !s.ok()) {
+  if (Status s = WriteFileAtomically(opt.out_dir + "/factor.csv", factor_csv); !s.ok()) {
     return Fail(s.error().message);
   }
   if (!opt.no_map) {
-    if (Status s = slam::WriteMapFiles(filter.BestMap(), opt.out_dir + "/map");
-        !s.ok()) {
+    if (Status s = slam::WriteMapFiles(filter.BestMap(), opt.out_dir + "/map"); !s.ok()) {
       return Fail(s.error().message);
     }
   }
   const slam::FilterStats stats = filter.Stats();
   std::printf(
       "log=%s particles=%d seed=%llu doa=%s resamples=%llu mean_neff=%.2f "
-      "stamps_backwards=%zu tiles=%zu cpu_ms_per_update_p50=%.2f "
-      "cpu_ms_per_update_p99=%.2f "
+      "stamps_backwards=%zu tiles=%zu cpu_ms_per_update_p50=%.2f cpu_ms_per_update_p99=%.2f "
       "load_avg_1m=%.2f\n",
-      opt.log_path.c_str(), opt.filter.particles,
-      static_cast<unsigned long long>(opt.seed), opt.doa.c_str(),
-      static_cast<unsigned long long>(stats.resamples),
-      stats.updates > 0 ? stats.neff_sum / static_cast<double>(stats.updates)
-                        : 0.0,
-      reader.stats().stamps_backwards, stats.tiles_allocated,
-      Percentile(update_cpu_ms, 0.5), Percentile(update_cpu_ms, 0.99),
-      LoadAverage());
-  std::printf("updates=%zu scans=%zu wall_s=%.2f ms_per_update_p50=%.2f "
-              "ms_per_update_p99=%.2f "
-              "peak_rss_mb=%.1f\n",
-              update_ms.size(), scans, wall_s, Percentile(update_ms, 0.5),
-              Percentile(update_ms, 0.99), PeakRssMb());
+      opt.log_path.c_str(), opt.filter.particles, static_cast<unsigned long long>(opt.seed),
+      opt.doa.c_str(), static_cast<unsigned long long>(stats.resamples),
+      stats.updates > 0 ? stats.neff_sum / static_cast<double>(stats.updates) : 0.0,
+      reader.stats().stamps_backwards, stats.tiles_allocated, Percentile(update_cpu_ms, 0.5),
+      Percentile(update_cpu_ms, 0.99), LoadAverage());
+  std::printf(
+      "updates=%zu scans=%zu wall_s=%.2f ms_per_update_p50=%.2f ms_per_update_p99=%.2f "
+      "peak_rss_mb=%.1f\n",
+      update_ms.size(), scans, wall_s, Percentile(update_ms, 0.5), Percentile(update_ms, 0.99),
+      PeakRssMb());
   return 0;
 }
