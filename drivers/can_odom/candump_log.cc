@@ -127,7 +127,11 @@ Result<ParsedLine> ParseCandumpLine(std::string_view line) {
   if (tokens[2].empty()) {
     return Error{"expected `(sec.usec) interface ID#DATA`, got " + Quote(line)};
   }
-  if (!Trim(rest).empty()) return Error{"unexpected text after the frame: " + Quote(Trim(rest))};
+  // can-utils' asc2log (and candump -x) append the direction, R (received) or T (sent).
+  const std::string_view trailing = Trim(rest);
+  if (!trailing.empty() && trailing != "R" && trailing != "T") {
+    return Error{"unexpected text after the frame: " + Quote(trailing)};
+  }
 
   Result<std::int64_t> stamp = ParseStamp(tokens[0]);
   if (!stamp.ok()) return stamp.error();

@@ -1,7 +1,8 @@
-// can-utils `candump -l` log lines, one frame a line: `(1700000000.123456) can0
-// 311#000003E8000003F2` (stamp in seconds with microseconds, interface, id as 3 hex digits
-// (standard) or 8 (extended),
-// `#`, 0..8 data bytes as hex). The replay folder's odom.candump uses it (docs/replay-format.md).
+// can-utils `candump -l` log lines, one frame a line:
+//   (1700000000.123456) can0 311#000003E8000003F2
+// stamp in seconds with microseconds, interface, id as 3 hex digits (standard) or 8 (extended),
+// `#`, 0..8 data bytes as hex, optionally a direction ` R`/` T` as asc2log writes. The replay
+// folder's odom.candump uses it (docs/replay-format.md).
 #pragma once
 
 #include <cstddef>

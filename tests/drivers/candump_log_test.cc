@@ -67,6 +67,11 @@ TEST(CandumpLogTest, ParsesLinesAndNamesTheBadField) {
   ASSERT_FALSE(bad_stamp.ok());
   EXPECT_NE(bad_stamp.error().message.find("stamp"), std::string::npos);
   EXPECT_FALSE(ParseCandumpLine("(1.0) can0 311#00 extra").ok());
+  // asc2log / candump -x append the direction.
+  const auto with_direction = ParseCandumpLine("(1797309075.792370) can0 211#000000000000FC00 R");
+  ASSERT_TRUE(with_direction.ok()) << with_direction.error().message;
+  EXPECT_EQ(with_direction->frame.data[6], 0xFC);
+  EXPECT_TRUE(ParseCandumpLine("(1.000000) can0 211#00 T").ok());
   EXPECT_FALSE(ParseCandumpLine("(99999999999.0) can0 311#00").ok());
 }
 
