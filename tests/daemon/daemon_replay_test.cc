@@ -148,8 +148,9 @@ TEST(DaemonReplay, PtyAndCandumpMatchTheLosslessReplay) {
   const Trajectory expected = ReadTrajectory(dir.File("reference/trajectory.tum"));
   const Trajectory actual = ReadTrajectory(dir.File("pty/trajectory.tum"));
   ASSERT_FALSE(expected.empty());
-  EXPECT_LE(std::max(actual.size(), expected.size()) - std::min(actual.size(), expected.size()),
-            1U);
+  // Real time leaves room for a revolution or two to be cut differently at the start and end,
+  // or dropped (and counted) when a sanitizer makes the filter slower than the lidar.
+  EXPECT_GE(actual.size() + 3, expected.size());
   // Same scans, stamped on the pty side at their index time plus the delivery delay.
   const double shift_s = NsToSeconds(start_ns - origin_ns);
   std::size_t compared = 0;
@@ -164,7 +165,7 @@ TEST(DaemonReplay, PtyAndCandumpMatchTheLosslessReplay) {
     EXPECT_NEAR(pose.pose.y_m, match->pose.y_m, 0.03) << stamp_s;
     EXPECT_NEAR(NormalizeAngleRad(pose.pose.yaw_rad - match->pose.yaw_rad), 0.0, 0.02) << stamp_s;
   }
-  EXPECT_GE(compared + 2, expected.size());
+  EXPECT_GE(compared + 3, expected.size());
   EXPECT_TRUE(LoadMap(dir.File("pty/map.yaml")).ok());
 }
 
