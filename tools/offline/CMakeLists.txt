@@ -1,2 +1,3 @@
 doa_executable(NAME doa-offline SOURCES main.cc offline_options.cc degeneracy_sources.cc
-  DEPS doa::slam doa::slam_toml doa::carmen doa::common doa::nn_factor_source fmt::fmt)
+  replay_folder_reader.cc
+  DEPS doa::slam doa::slam_toml doa::carmen doa::sim doa::common doa::nn_factor_source fmt::fmt)

@@ -22,6 +22,7 @@
 #include "slam/particle_filter.h"
 #include "tools/carmen/carmen_reader.h"
 #include "tools/offline/offline_options.h"
+#include "tools/offline/replay_folder_reader.h"
 
 namespace {
 
@@ -83,9 +84,9 @@ int main(int argc, char** argv) {
   if (!filter_or.ok()) return Fail("configuration: " + filter_or.error().message);
   slam::ParticleFilter& filter = *filter_or.value();
 
-  auto reader_or = carmen::CarmenReader::Open(opt.log_path);
+  auto reader_or = offline::LogReader::Open(opt.log_path);
   if (!reader_or.ok()) return Fail(reader_or.error().message);
-  carmen::CarmenReader& reader = reader_or.value();
+  offline::LogReader& reader = reader_or.value();
 
   std::error_code ec;
   std::filesystem::create_directories(opt.out_dir, ec);
@@ -148,7 +149,7 @@ int main(int argc, char** argv) {
       opt.log_path.c_str(), opt.filter.particles, static_cast<unsigned long long>(opt.seed),
       opt.doa.c_str(), static_cast<unsigned long long>(stats.resamples),
       stats.updates > 0 ? stats.neff_sum / static_cast<double>(stats.updates) : 0.0,
-      reader.stats().stamps_backwards, stats.tiles_allocated, Percentile(update_cpu_ms, 0.5),
+      reader.stamps_backwards(), stats.tiles_allocated, Percentile(update_cpu_ms, 0.5),
       Percentile(update_cpu_ms, 0.99), LoadAverage());
   std::printf(
       "updates=%zu scans=%zu wall_s=%.2f ms_per_update_p50=%.2f ms_per_update_p99=%.2f "

@@ -9,12 +9,13 @@
 
 #include "nn/factor_source/network_source.h"
 #include "slam/filter_config_toml.h"
+#include "tools/offline/replay_folder_reader.h"
 
 namespace doa::offline {
 
 std::string Usage() {
   return R"(usage: doa-offline --log FILE|DIR --out DIR [options]
-  --log FILE|DIR        CARMEN log (.clf or .clf.gz), or a replay folder (reads its log.clf)
+  --log FILE|DIR        CARMEN log (.clf or .clf.gz), or a replay folder (read through the drivers)
   --out DIR             writes trajectory.tum, factor.csv, map.pgm, map.yaml, map.png
   --config FILE         TOML file with [slam] settings (slam/README.md); flags override it
   --particles N         number of particles (default 30)
@@ -161,10 +162,11 @@ Result<Options> ParseOptions(int argc, char** argv) {
   if (o.out_dir.empty()) return Error{"--out is required"};
   std::error_code ec;
   if (std::filesystem::is_directory(o.log_path, ec)) {
-    // A replay folder (docs/replay-format.md) carries the same run as a CARMEN log.
+    // A replay folder (docs/replay-format.md) is read through the drivers
+    // (replay_folder_reader.h); a folder with only log.clf falls back to its CARMEN export.
     const std::string folder = o.log_path;
-    o.log_path = folder + "/log.clf";
-    if (!std::filesystem::exists(o.log_path, ec)) {
+    if (!IsReplayFolder(folder)) o.log_path = folder + "/log.clf";
+    if (!IsReplayFolder(folder) && !std::filesystem::exists(o.log_path, ec)) {
       return Error{
           fmt::format("{}: a replay folder needs log.clf (docs/replay-format.md)", folder)};
     }
