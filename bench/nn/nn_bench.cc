@@ -5,9 +5,11 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <cmath>
 #include <chrono>
+#include <cmath>
+#include <ctime>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "nn/engine/calibrate.h"
@@ -60,27 +62,47 @@ const Fixture& GetFixture() {
   return fixture;
 }
 
-// Runs `call(i)` once per iteration, timing each call, and reports the jitter counters.
+double ThreadCpuNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e9 + static_cast<double>(ts.tv_nsec);
+}
+
+void ReportSpread(benchmark::State& state, const char* prefix, std::vector<double>* ns) {
+  if (ns->empty()) return;
+  std::sort(ns->begin(), ns->end());
+  const double median = (*ns)[ns->size() / 2];
+  const std::string p(prefix);
+  state.counters[p + "median_ns"] = median;
+  state.counters[p + "p99_ns"] = (*ns)[ns->size() * 99 / 100];
+  state.counters[p + "max_ns"] = ns->back();
+  state.counters[p + "max/median"] = ns->back() / median;
+}
+
+// Runs `call(i)` once per iteration and times each call twice: wall clock (what a real-time
+// thread on an isolated core sees) and this thread's CPU time (the same without preemption by
+// other processes, which dominates the wall-clock maximum on a shared machine).
 template <class Call>
 void TimeCalls(benchmark::State& state, Call call) {
-  std::vector<double> ns;
-  ns.reserve(1 << 20);
+  std::vector<double> wall_ns;
+  std::vector<double> cpu_ns;
+  wall_ns.reserve(1 << 20);
+  cpu_ns.reserve(1 << 20);
   int i = 0;
   for (auto _ : state) {
+    const double c0 = ThreadCpuNs();
     const auto t0 = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(call(i));
     const auto t1 = std::chrono::steady_clock::now();
-    if (ns.size() < ns.capacity())
-      ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
+    const double c1 = ThreadCpuNs();
+    if (wall_ns.size() < wall_ns.capacity()) {
+      wall_ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
+      cpu_ns.push_back(c1 - c0);
+    }
     i = (i + 1) % kInputs;
   }
-  if (ns.empty()) return;
-  std::sort(ns.begin(), ns.end());
-  const double median = ns[ns.size() / 2];
-  state.counters["median_ns"] = median;
-  state.counters["p99_ns"] = ns[ns.size() * 99 / 100];
-  state.counters["max_ns"] = ns.back();
-  state.counters["max/median"] = ns.back() / median;
+  ReportSpread(state, "", &wall_ns);
+  ReportSpread(state, "cpu_", &cpu_ns);
 }
 
 void BM_FloatUpdate(benchmark::State& state) {
