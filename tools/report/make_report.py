@@ -22,14 +22,17 @@ import doa_plots
 
 
 def last_line_values(path):
-    """key=value pairs of a tool's machine-readable last line ({} when the file is absent)."""
+    """key=value pairs of a tool's output, later lines winning ({} when the file is absent);
+    the tools' machine-readable summary is their last line."""
+    values = {}
     if not os.path.exists(path):
-        return {}
+        return values
     with open(path) as f:
-        lines = [line.strip() for line in f if line.strip()]
-    if not lines:
-        return {}
-    return dict(item.split("=", 1) for item in lines[-1].split() if "=" in item)
+        for line in f:
+            words = line.split()
+            if words and all("=" in w for w in words):
+                values.update(w.split("=", 1) for w in words)
+    return values
 
 
 def read_map_yaml(path):
@@ -67,6 +70,8 @@ class Run:
         self.factor = (doa_plots.read_csv(f"{result}/factor.csv")
                        if os.path.exists(f"{result}/factor.csv") else [])
         self.stem = f"{scenario}-{method}"
+        if method == "off":
+            self.method = "off (GMapping)"
 
     def plot_trajectory(self, out_dir):
         segments, circles = doa_plots.read_world(self.meta["world_file"])
@@ -161,7 +166,7 @@ def fmt(values, key, digits=3):
 
 def ate_table(runs):
     lines = ["| scenario | method | ATE RMSE [m] | ATE aligned [m] | max \\|x\\| [m] | "
-             "max \\|y\\| [m] | RPE 1 m [m] | updates | ms/update p50 |",
+             "max \\|y\\| [m] | RPE 1 m [m] | updates | CPU ms/update p50 |",
              "|---|---|---|---|---|---|---|---|---|"]
     seen_odometry = set()
     for run in runs:
@@ -176,7 +181,7 @@ def ate_table(runs):
                      f"{fmt(a, 'ate_aligned_rmse_m')} | {fmt(a, 'max_x_m')} | "
                      f"{fmt(a, 'max_y_m')} | {fmt(a, 'rpe_1m_m')} | "
                      f"{run.offline.get('updates', '–')} | "
-                     f"{fmt(run.offline, 'ms_per_update_p50', 1)} |")
+                     f"{fmt(run.offline, 'cpu_ms_per_update_p50', 1)} |")
     return "\n".join(lines)
 
 

@@ -54,7 +54,8 @@ def main(scenario_path, replay_dir, out_path):
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.legend(loc="best", fontsize=7)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=4, fontsize=7,
+              frameon=False)
     ax.grid(True, linewidth=0.3)
     doa_plots.save(fig, out_path)
 
