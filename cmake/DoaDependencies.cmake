@@ -10,6 +10,9 @@ pkg_check_modules(TOMLPLUSPLUS REQUIRED IMPORTED_TARGET tomlplusplus)
 
 if(DOA_BUILD_TESTS)
   find_package(GTest REQUIRED)
+else()
+  # Test-support libraries may still be declared (not built) in builds without tests, e.g. fuzz.
+  find_package(GTest QUIET)
 endif()
 if(DOA_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
