@@ -130,6 +130,7 @@ void LoadNetworkWeights(const NetworkWeights& weights, DoaNetImpl& net) {
     for (const auto& [tensor, src] :
          {std::pair{params[2 * l], view.weight}, std::pair{params[2 * l + 1], view.bias}}) {
       TORCH_CHECK(static_cast<std::size_t>(tensor.numel()) == src.size(), "layer size mismatch");
+      // from_blob wants a mutable pointer; the tensor only serves as the source of copy_.
       const torch::Tensor from =
           torch::from_blob(const_cast<float*>(src.data()), tensor.sizes(), torch::kFloat);
       tensor.copy_(from);
