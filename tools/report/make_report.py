@@ -16,9 +16,9 @@ its odometry.tum) adds an "odometry only" row and curve."""
 import argparse
 import os
 
+import doa_plots  # selects the Agg backend before pyplot loads
 import matplotlib.pyplot as plt
 
-import doa_plots
 
 
 def last_line_values(path):

@@ -7,9 +7,11 @@ usage: plot_scenario.py SCENARIO.toml REPLAY_DIR OUT.png"""
 import sys
 import tomllib
 
+import doa_plots  # selects the Agg backend before pyplot loads
+import matplotlib
 import matplotlib.pyplot as plt
+import matplotlib.transforms
 
-import doa_plots
 
 
 def main(scenario_path, replay_dir, out_path):
@@ -54,8 +56,10 @@ def main(scenario_path, replay_dir, out_path):
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=4, fontsize=7,
-              frameon=False)
+    # Below the x label whatever the aspect ratio: 30 points under the axes.
+    below = matplotlib.transforms.offset_copy(ax.transAxes, fig=fig, y=-30, units="points")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, 0.0), bbox_transform=below, ncol=4,
+              fontsize=7, frameon=False)
     ax.grid(True, linewidth=0.3)
     doa_plots.save(fig, out_path)
 
