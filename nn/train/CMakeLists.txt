@@ -1,0 +1,16 @@
+# nn/train: the PPO trainer of the DOA agent (nn/train/README.md).
+# doa_train_env: the environment and reward (simulator + filter, no libtorch), also used by
+# tools/agent-eval; doa_train: PPO, transfer learning, export (libtorch, native only).
+doa_library(NAME doa_train_env
+  SOURCES reward.cc episode_route.cc environment.cc recorded_states.cc reward_check.cc
+  PUBLIC_DEPS doa::sim doa::slam doa::nn
+  DEPS fmt::fmt)
+
+if(NOT DOA_HAVE_TORCH)
+  return()
+endif()
+doa_library(NAME doa_train
+  SOURCES rollout.cc ppo.cc trainer.cc export.cc train_options.cc
+  PUBLIC_DEPS doa::train_env doa::torch_model
+  DEPS fmt::fmt)
+doa_executable(NAME doa-train SOURCES doa_train_main.cc DEPS doa::train fmt::fmt)

@@ -1,0 +1,72 @@
+// PPO (Schulman et al. 2017; the paper's eq. (L)) on the DOA network: the clipped surrogate on
+// the Gaussian-on-logit policy (nn/train/action_distribution.h), the critic's squared TD error,
+// Adam. Advantage: the one-step TD error r + γV(s') − V(s) as in the paper's supplement, or
+// GAE(λ) when gae_lambda > 0; without a critic (the paper's ablations E3/E4) the normalised
+// discounted return. Single-threaded torch, deterministic minibatch order from a seed.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "nn/torch_model/doa_torch_model.h"
+#include "nn/train/rollout.h"
+
+namespace doa::train {
+
+using nn::DoaNet;
+using nn::DoaNetOutput;
+
+struct PpoConfig {
+  double learning_rate = 0.002;  // paper Table II
+  double gamma = 0.98;           // paper Table II
+  double clip = 0.2;             // paper Table II
+  int epochs = 5;                // paper Table II: T_epochs
+  int minibatch = 200;
+  double value_coefficient = 0.5;
+  double max_grad_norm = 0.5;
+  double gae_lambda = 0.0;  // 0: one-step TD advantage
+  bool use_critic = true;
+  // The critic head predicts V·(1 − γ): returns of ~1/(1 − γ) rewards stay O(1) for the head.
+  bool scale_values = true;
+};
+
+struct PpoStats {
+  double policy_loss = 0.0;
+  double value_loss = 0.0;
+  double approx_kl = 0.0;
+  double clip_fraction = 0.0;
+  double mean_advantage = 0.0;  // before normalisation
+  double explained_variance = 0.0;
+  int transitions = 0;
+};
+
+class PpoLearner {
+ public:
+  // `critic` is null when the policy's own critic head (shared backbone) is used; otherwise a
+  // separate network whose critic head is trained (ablation E6). `parameters` are those the
+  // optimiser updates (frozen groups left out).
+  PpoLearner(DoaNet policy, DoaNet critic, const PpoConfig& config,
+             std::vector<torch::Tensor> parameters);
+
+  PpoStats Update(const std::vector<EpisodeRecord>& episodes, double sigma,
+                  std::uint64_t shuffle_seed);
+
+  torch::optim::Adam& optimizer() { return *optimizer_; }
+  const PpoConfig& config() const { return config_; }
+
+ private:
+  torch::Tensor Values(const torch::Tensor& tokens, const DoaNetOutput& policy_out);
+
+  DoaNet policy_;
+  DoaNet critic_;
+  PpoConfig config_;
+  std::vector<torch::Tensor> parameters_;
+  std::unique_ptr<torch::optim::Adam> optimizer_;
+};
+
+// [n, 2, 120] float tensor of observations (token 0 previous, token 1 current).
+torch::Tensor StackObservations(const std::vector<const nn::TokenPair*>& observations);
+
+}  // namespace doa::train

@@ -1,0 +1,92 @@
+// The training reward: the DOA paper's eq. (15) with every term normalised to [0, 1], and the
+// optional simulation-only ("privileged") terms that make the reward depend on what the action
+// actually did to the pose error. Pure functions of one filter update, so they are unit-tested
+// without a simulator.
+//
+// Eq. (15):  R = β1·exp(−(σx² + σy²)/3) + β2·score + β3·Neff − β4·(a_t − a_{t−1})²
+// Normalisation (nn/train/README.md, "Reward"):
+//   σx², σy²  sample variances of the chosen poses (after fusion) in units of sigma_unit_m²
+//             (default 0.1 m: a 10 cm spread in x and y gives exp(−2/3) ≈ 0.51);
+//   score     mean scan-match score of the chosen poses / beams used by the matcher, ∈ [0, 1]
+//             (each beam contributes exp(−d²/σ) ≤ 1);
+//   Neff      effective sample size after the likelihood / N, ∈ [1/N, 1];
+//   (a_t − a_{t−1})² is already in [0, 1].
+//
+// Why eq. (15) alone hardly says anything about a in our filter (measured with `doa-train
+// reward-check`): each particle keeps the better-scoring of p_z and p_c, so the score term can
+// only grow with a and does so mostly where the matcher is stuck, not where it is degenerate;
+// p_c is p_z translated, so σ² changes only through the per-particle choice; Neff moves with
+// the likelihoods of the same choices. The privileged variant adds
+//   gain      0.5 + 0.5·tanh(Δ / gain_scale_m), Δ = mean_i |p_z,i − x_true| − mean_i |p_chosen,i −
+//             x_true| (metres, world frame): how much this update's fusion moved the particles
+//             toward the ground truth (0.5 when it changed nothing). This is a = 0's
+//             counterfactual for free, since p_z is exactly what a = 0 keeps;
+//   action    −action_cost·a: prefer the scan matcher when both are equally good, so that a
+//             stays low in feature-rich scenes (detection) where fusion changes nothing.
+// The policy's input stays the particle clouds; only the reward sees the ground truth.
+#pragma once
+
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "common/pose2d.h"
+#include "common/result.h"
+#include "slam/update_record.h"
+
+namespace doa::train {
+
+enum class RewardKind {
+  kPaper,       // eq. (15) only
+  kPrivileged,  // eq. (15) + ground-truth gain + action cost (simulation only)
+};
+
+Result<RewardKind> ParseRewardKind(std::string_view text);
+std::string_view RewardKindName(RewardKind kind);
+
+struct RewardConfig {
+  RewardKind kind = RewardKind::kPaper;
+  // Eq. (15)'s weights (the paper's empirically best combination).
+  double beta_covariance = 0.3;
+  double beta_score = 0.3;
+  double beta_neff = 0.2;
+  double beta_smoothness = 0.2;
+  double sigma_unit_m = 0.1;  // length unit of σx², σy² in the exp term
+  // Privileged terms (ignored for kPaper).
+  double beta_gain = 1.0;
+  double gain_scale_m = 0.01;
+  double action_cost = 0.05;
+};
+
+// Checks ranges; the error names the field.
+Status ValidateRewardConfig(const RewardConfig& config);
+
+// Each term as it enters the sum (weights applied), plus the raw quantities for the logs.
+struct RewardTerms {
+  double covariance = 0.0;  // β1·exp(−(σx² + σy²)/3)
+  double score = 0.0;       // β2·score/beams
+  double neff = 0.0;        // β3·Neff/N
+  double smoothness = 0.0;  // −β4·(a_t − a_{t−1})²
+  double gain = 0.0;        // β_gain·(0.5 + 0.5·tanh(Δ/scale)), privileged only
+  double action = 0.0;      // −action_cost·a, privileged only
+  double total = 0.0;
+  // Raw values.
+  double variance_m2 = 0.0;      // σx² + σy² of the chosen poses, m²
+  double error_gain_m = 0.0;     // Δ above, m (computed whenever the truth is given)
+  double chosen_error_m = 0.0;   // mean_i |p_chosen,i − x_true|, m
+  double matched_error_m = 0.0;  // mean_i |p_z,i − x_true|, m
+};
+
+// The ground truth of one update, for the privileged terms and the logs.
+struct GroundTruth {
+  Pose2D true_pose;        // world frame, at the update's stamp
+  Pose2D world_from_odom;  // maps the filter's (odometry) frame into the world frame
+};
+
+// a_t and a_{t−1} as applied (clamped). `truth` may be null (real data): the privileged terms
+// are then 0 and the raw errors are left at 0.
+RewardTerms ComputeReward(const RewardConfig& config, const slam::UpdateRecord& update,
+                          const slam::UpdateOutcome& outcome, double a, double previous_a,
+                          const GroundTruth* truth);
+
+}  // namespace doa::train

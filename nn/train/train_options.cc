@@ -1,0 +1,246 @@
+#include "nn/train/train_options.h"
+
+#include <fmt/format.h>
+
+#include <charconv>
+#include <cmath>
+
+namespace doa::train {
+
+std::string TrainUsage() {
+  return R"(usage: doa-train train --run-dir DIR [options]
+  --run-dir DIR            episodes.csv, updates.csv, reward-curve.png, checkpoint/, final/
+  --resume                 continue from DIR/checkpoint (same options)
+  --export DIR             export the final policy to DIR (.doaw + parity check)
+  --seed S                 run seed (default 1)
+  --workers N              parallel environments (default 2)
+  --ablation E1..E6        E1 policy+critic+transfer (default), E2 no transfer,
+                           E3 no critic, E4 no critic and no transfer,
+                           E5 transfer with backbone and neck frozen, E6 separate critic
+  --stage1-episodes N      feature-rich stage (default 300)
+  --stage2-episodes N      corridor stage (default 700; the paper: 1000 in all)
+  --stage1-scenes A,B      default train-warehouse
+  --stage2-scenes A,B      default train-corridor-40m,train-corridor-bend,train-corridor-40m,
+                           train-warehouse (cycled)
+  --episodes-per-iteration N  episodes per PPO batch (default 4)
+  --steps N                time steps per episode (default 200)
+  --reward paper|privileged   eq. (15) alone, or with the ground-truth gain (default paper)
+  --action-cost X          privileged: cost per unit of a (default 0.05)
+  --beta-gain X            privileged: weight of the ground-truth gain (default 1)
+  --gain-scale M           privileged: tanh scale of the error gain, m (default 0.01)
+  --sigma-unit M           length unit of sigma_x^2 + sigma_y^2 in eq. (15) (default 0.1)
+  --lr X --gamma X --clip X --epochs N --minibatch N --gae-lambda X   PPO (0.002 0.98 0.2 5 200 0)
+  --sigma-start X --sigma-end X   exploration sigma on the logit per stage (default 1.0 0.2)
+  --beam-step K            matcher and map beam decimation (default 8)
+  --input-scale X          network input per metre (default 10)
+  --checkpoint-every N     iterations between checkpoints (default 5)
+  --quiet                  no progress lines
+)";
+}
+
+namespace {
+
+template <class T>
+Status ParseNumber(const std::string& flag, const std::string& text, T& out) {
+  if constexpr (std::is_floating_point_v<T>) {
+    try {
+      std::size_t used = 0;
+      const double v = std::stod(text, &used);
+      if (used != text.size() || !std::isfinite(v)) throw std::invalid_argument(text);
+      out = static_cast<T>(v);
+    } catch (const std::exception&) {
+      return Error{fmt::format("{}: not a number: '{}'", flag, text)};
+    }
+  } else {
+    const char* end = text.data() + text.size();
+    auto [ptr, ec] = std::from_chars(text.data(), end, out);
+    if (ec != std::errc() || ptr != end) {
+      return Error{fmt::format("{}: not an integer: '{}'", flag, text)};
+    }
+  }
+  return Status::Ok();
+}
+
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    const std::size_t end = text.find(',', begin);
+    std::string item =
+        text.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
+    if (!item.empty()) out.push_back(item);
+    if (end == std::string::npos) break;
+    begin = end + 1;
+  }
+  return out;
+}
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& s : items) out += (out.empty() ? "\"" : ", \"") + s + "\"";
+  return "[" + out + "]";
+}
+
+}  // namespace
+
+Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
+  TrainCommand c;
+  TrainConfig& t = c.config;
+  int stage1 = 300;
+  int stage2 = 700;
+  std::vector<std::string> scenes1 = {"train-warehouse"};
+  std::vector<std::string> scenes2 = TransferStages(0, 0)[1].scenarios;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& flag = args[i];
+    if (flag == "--help" || flag == "-h") {
+      c.help = true;
+      return c;
+    }
+    if (flag == "--resume") {
+      t.resume = true;
+      continue;
+    }
+    if (flag == "--quiet") {
+      t.quiet = true;
+      continue;
+    }
+    if (i + 1 >= args.size()) return Error{fmt::format("{} needs a value (or is unknown)", flag)};
+    const std::string& v = args[++i];
+    Status s = Status::Ok();
+    if (flag == "--run-dir")
+      t.run_dir = v;
+    else if (flag == "--export")
+      c.export_dir = v;
+    else if (flag == "--seed")
+      s = ParseNumber(flag, v, t.seed);
+    else if (flag == "--workers")
+      s = ParseNumber(flag, v, t.workers);
+    else if (flag == "--ablation")
+      c.ablation = v;
+    else if (flag == "--stage1-episodes")
+      s = ParseNumber(flag, v, stage1);
+    else if (flag == "--stage2-episodes")
+      s = ParseNumber(flag, v, stage2);
+    else if (flag == "--stage1-scenes")
+      scenes1 = SplitList(v);
+    else if (flag == "--stage2-scenes")
+      scenes2 = SplitList(v);
+    else if (flag == "--episodes-per-iteration")
+      s = ParseNumber(flag, v, t.episodes_per_iteration);
+    else if (flag == "--steps")
+      s = ParseNumber(flag, v, t.environment.episode_steps);
+    else if (flag == "--reward") {
+      Result<RewardKind> kind = ParseRewardKind(v);
+      if (!kind) return Error{"--reward: " + kind.error().message};
+      t.environment.reward.kind = *kind;
+    } else if (flag == "--action-cost")
+      s = ParseNumber(flag, v, t.environment.reward.action_cost);
+    else if (flag == "--beta-gain")
+      s = ParseNumber(flag, v, t.environment.reward.beta_gain);
+    else if (flag == "--gain-scale")
+      s = ParseNumber(flag, v, t.environment.reward.gain_scale_m);
+    else if (flag == "--sigma-unit")
+      s = ParseNumber(flag, v, t.environment.reward.sigma_unit_m);
+    else if (flag == "--lr")
+      s = ParseNumber(flag, v, t.ppo.learning_rate);
+    else if (flag == "--gamma")
+      s = ParseNumber(flag, v, t.ppo.gamma);
+    else if (flag == "--clip")
+      s = ParseNumber(flag, v, t.ppo.clip);
+    else if (flag == "--epochs")
+      s = ParseNumber(flag, v, t.ppo.epochs);
+    else if (flag == "--minibatch")
+      s = ParseNumber(flag, v, t.ppo.minibatch);
+    else if (flag == "--gae-lambda")
+      s = ParseNumber(flag, v, t.ppo.gae_lambda);
+    else if (flag == "--sigma-start")
+      s = ParseNumber(flag, v, t.exploration.sigma_start);
+    else if (flag == "--sigma-end")
+      s = ParseNumber(flag, v, t.exploration.sigma_end);
+    else if (flag == "--beam-step") {
+      s = ParseNumber(flag, v, t.environment.filter.beam_step);
+      t.environment.filter.register_beam_step = t.environment.filter.beam_step;
+    } else if (flag == "--input-scale")
+      s = ParseNumber(flag, v, t.environment.input_scale_per_m);
+    else if (flag == "--checkpoint-every")
+      s = ParseNumber(flag, v, t.checkpoint_every);
+    else
+      return Error{fmt::format("unknown option {}", flag)};
+    if (!s.ok()) return s.error();
+  }
+  if (t.run_dir.empty()) return Error{"--run-dir is required"};
+  if (t.workers < 1 || t.workers > 64) return Error{"--workers must be in 1..64"};
+  if (stage1 < 0 || stage2 < 0) return Error{"stage episodes must be >= 0"};
+  if (t.ppo.epochs < 1 || t.ppo.minibatch < 1)
+    return Error{"--epochs and --minibatch must be >= 1"};
+  if (!(t.ppo.gamma > 0.0 && t.ppo.gamma < 1.0)) return Error{"--gamma must be in (0, 1)"};
+  if (!(t.ppo.gae_lambda >= 0.0 && t.ppo.gae_lambda <= 1.0))
+    return Error{"--gae-lambda must be in [0, 1]"};
+  if (!(t.ppo.learning_rate > 0.0)) return Error{"--lr must be > 0"};
+  if (!(t.ppo.clip > 0.0)) return Error{"--clip must be > 0"};
+  if (!(t.exploration.sigma_start > 0.0 && t.exploration.sigma_end > 0.0)) {
+    return Error{"--sigma-start and --sigma-end must be > 0"};
+  }
+  if (t.checkpoint_every < 1) return Error{"--checkpoint-every must be >= 1"};
+  if (Status s = ValidateRewardConfig(t.environment.reward); !s.ok()) return s.error();
+
+  std::vector<StageConfig> stages = TransferStages(stage1, stage2);
+  stages[0].scenarios = scenes1;
+  stages[1].scenarios = scenes2;
+  // Ablations (paper Fig. 4 / Table III): E1 policy + critic + transfer learning.
+  if (c.ablation == "E1") {
+  } else if (c.ablation == "E2") {  // policy + critic, trained directly in the corridor stage
+    stages.erase(stages.begin());
+    stages[0].freeze_backbone = false;
+    stages[0].episodes = stage1 + stage2;
+  } else if (c.ablation == "E3") {  // policy + transfer, no critic
+    t.ppo.use_critic = false;
+  } else if (c.ablation == "E4") {  // policy only
+    t.ppo.use_critic = false;
+    stages.erase(stages.begin());
+    stages[0].freeze_backbone = false;
+    stages[0].episodes = stage1 + stage2;
+  } else if (c.ablation == "E5") {  // transfer with backbone and neck frozen
+    stages[1].freeze_neck = true;
+  } else if (c.ablation == "E6") {  // separate critic network
+    t.separate_critic = true;
+  } else {
+    return Error{fmt::format("--ablation: expected E1..E6, got '{}'", c.ablation)};
+  }
+  for (const StageConfig& stage : stages) {
+    if (stage.scenarios.empty()) return Error{fmt::format("stage {}: no scenes", stage.name)};
+  }
+  std::erase_if(stages, [](const StageConfig& s) { return s.episodes == 0; });
+  if (stages.empty()) return Error{"no episodes to train"};
+  t.stages = stages;
+  return c;
+}
+
+std::string DescribeTrainConfig(const TrainCommand& c) {
+  const TrainConfig& t = c.config;
+  const RewardConfig& r = t.environment.reward;
+  std::string out = fmt::format(
+      "ablation = \"{}\"\nseed = {}\nworkers = {}\nepisodes_per_iteration = {}\n"
+      "episode_steps = {}\nreward = \"{}\"\nbeta = [{}, {}, {}, {}]\nsigma_unit_m = {}\n"
+      "beta_gain = {}\ngain_scale_m = {}\naction_cost = {}\n"
+      "learning_rate = {}\ngamma = {}\nclip = {}\nepochs = {}\nminibatch = {}\ngae_lambda = {}\n"
+      "critic = \"{}\"\nsigma_start = {}\nsigma_end = {}\nbeam_step = {}\n"
+      "register_beam_step = {}\ninput_scale_per_m = {}\n",
+      c.ablation, t.seed, t.workers, t.episodes_per_iteration, t.environment.episode_steps,
+      RewardKindName(r.kind), r.beta_covariance, r.beta_score, r.beta_neff, r.beta_smoothness,
+      r.sigma_unit_m, r.beta_gain, r.gain_scale_m, r.action_cost, t.ppo.learning_rate, t.ppo.gamma,
+      t.ppo.clip, t.ppo.epochs, t.ppo.minibatch, t.ppo.gae_lambda,
+      !t.ppo.use_critic ? "none" : (t.separate_critic ? "separate" : "shared backbone"),
+      t.exploration.sigma_start, t.exploration.sigma_end, t.environment.filter.beam_step,
+      t.environment.filter.register_beam_step, t.environment.input_scale_per_m);
+  for (std::size_t i = 0; i < t.stages.size(); ++i) {
+    const StageConfig& s = t.stages[i];
+    out += fmt::format(
+        "\n[[stage]]\nname = \"{}\"\nscenes = {}\nepisodes = {}\nfreeze_backbone = {}\n"
+        "freeze_neck = {}\n",
+        s.name, Join(s.scenarios), s.episodes, s.freeze_backbone, s.freeze_neck);
+  }
+  return out;
+}
+
+}  // namespace doa::train

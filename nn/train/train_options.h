@@ -1,0 +1,27 @@
+// doa-train's command line: every training setting as a flag with the paper's default, the
+// ablation presets E1–E6 (paper Section VI-B), and the echo of a configuration that goes into
+// the run folder and the model manifest.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/result.h"
+#include "nn/train/trainer.h"
+
+namespace doa::train {
+
+struct TrainCommand {
+  TrainConfig config;
+  std::string ablation = "E1";
+  std::string export_dir;  // export after training when set
+  bool help = false;
+};
+
+std::string TrainUsage();
+// argv after "train".
+Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args);
+// Every setting, one `key = value` a line (TOML), for config.txt and the manifest.
+std::string DescribeTrainConfig(const TrainCommand& command);
+
+}  // namespace doa::train
