@@ -204,11 +204,14 @@ class Board:
         return dest
 
     # --- serial feed ----------------------------------------------------------------------------
-    def feed(self, schedule, start_monotonic):
-        """Writes (time_offset_s, bytes) chunks at start + offset; returns (bytes, max_late_s)."""
+    def feed(self, schedule, start_monotonic, stop=None):
+        """Writes (time_offset_s, bytes) chunks at start + offset until the schedule ends or the
+        `stop` event is set; returns (bytes, max_late_s)."""
         sent = 0
         max_late_s = 0.0
         for offset_s, chunk in schedule:
+            if stop is not None and stop.is_set():
+                break
             due = start_monotonic + offset_s
             now = time.monotonic()
             if due > now:

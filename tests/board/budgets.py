@@ -17,7 +17,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import boardvm  # noqa: E402
-from hil import Failure, REPO, HERE, run, log  # noqa: E402
+from hil import Failure, REPO, HERE, run, log, truncate_replay  # noqa: E402
 
 
 def main():
@@ -32,9 +32,11 @@ def main():
     parser.add_argument("--weights", default="",
                         help=".doaw for the inference rows (default: nn/models/doa.doaw if "
                              "shipped, else seeded random weights of the same architecture)")
+    parser.add_argument("--duration-s", type=float, default=30.0,
+                        help="use the scenario's first seconds")
     parser.add_argument("--calls", type=int, default=200)
-    parser.add_argument("--updates", type=int, default=60)
-    parser.add_argument("--timeout-s", type=float, default=900.0)
+    parser.add_argument("--updates", type=int, default=20)
+    parser.add_argument("--timeout-s", type=float, default=1800.0)
     args = parser.parse_args()
     start = time.monotonic()
     deadline = start + args.timeout_s
@@ -44,13 +46,21 @@ def main():
             shutil.rmtree(work)
         os.makedirs(work)
         run([os.path.join(HERE, "build-image"), args.cache], deadline, "build-image")
+        full = os.path.join(work, "replay-full")
         replay = os.path.join(work, "replay")
         sim = os.path.join(args.native_build, "bin", "doa-sim")
-        run([sim, "run", "--scenario", args.scenario, "--out", replay, "--seed", str(args.seed)],
-            deadline, "doa-sim run")
+        run([sim, "run", "--scenario", args.scenario, "--out", full, "--seed", str(args.seed),
+             "--quiet"], deadline, "doa-sim run")
+        meta = truncate_replay(full, replay, args.duration_s)
+        shutil.rmtree(full)
         budgets_bin = os.path.join(args.cross_build, "bin", "doa-board-budgets")
         weights = args.weights or os.path.join(REPO, "nn", "models", "doa.doaw")
-        budget_args = f"--calls {args.calls} --updates {args.updates} --config /opt/doa/doa-slamd.toml"
+        # The robot's [slam] settings, with the scenario's update thresholds (meta.txt: the
+        # paper's 170 ms period at 0.3 m/s) so that a short replay yields enough updates.
+        budget_args = (f"--calls {args.calls} --updates {args.updates} "
+                       f"--config /opt/doa/doa-slamd.toml "
+                       f"--linear-update-m {meta.get('linear_update_m', '0.05')} "
+                       f"--angular-update-rad {meta.get('angular_update_rad', '0.05')}")
         files = [f"{os.path.join(replay, name)}=/opt/doa/replay/{name}"
                  for name in ("m10p.bin", "m10p.index", "odom.candump", "meta.txt")
                  if os.path.exists(os.path.join(replay, name))]

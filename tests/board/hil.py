@@ -20,6 +20,7 @@ import re
 import shutil
 import subprocess
 import sys
+import threading
 import time
 import zlib
 
@@ -79,6 +80,74 @@ def first_candump_ns(path):
             if match:
                 return int(match.group(1)) * 1_000_000_000 + int(match.group(2)) * 1000
     raise Failure(f"{path}: no frames")
+
+
+def read_meta(path):
+    meta = {}
+    with open(path, encoding="utf-8") as handle:
+        for line in handle:
+            key, sep, value = line.strip().partition("=")
+            if sep and not key.startswith("#"):
+                meta[key] = value
+    return meta
+
+
+def truncate_replay(src, dst, duration_s):
+    """The first duration_s seconds of a replay folder (every file cut at the same stamp), so the
+    real-time replay fits the stage's time bound; meta.txt keeps its sensor set-up."""
+    os.makedirs(dst, exist_ok=True)
+    meta = read_meta(os.path.join(src, "meta.txt"))
+    end_ns = int(meta["time_origin_ns"]) + int(duration_s * 1e9)
+    end_s = end_ns * 1e-9
+    packets = read_index(os.path.join(src, "m10p.index"))
+    kept = [p for p in packets if p[1] <= end_ns]
+    if len(kept) < 2:
+        raise Failure(f"{src}: fewer than two lidar packets in the first {duration_s} s")
+    cut = packets[len(kept)][0] if len(kept) < len(packets) else None
+    with open(os.path.join(src, "m10p.bin"), "rb") as handle:
+        data = handle.read()
+    with open(os.path.join(dst, "m10p.bin"), "wb") as handle:
+        handle.write(data[:cut] if cut is not None else data)
+    with open(os.path.join(dst, "m10p.index"), "w", encoding="utf-8") as handle:
+        handle.write("# offset_bytes stamp_ns\n")
+        handle.writelines(f"{offset} {stamp}\n" for offset, stamp in kept)
+
+    def filter_lines(name, stamp_of):
+        path = os.path.join(src, name)
+        if not os.path.exists(path):
+            return
+        with open(path, encoding="utf-8") as handle, \
+                open(os.path.join(dst, name), "w", encoding="utf-8") as out:
+            for line in handle:
+                stamp = stamp_of(line)
+                if stamp is None or stamp <= end_s:
+                    out.write(line)
+
+    def candump_stamp(line):
+        match = re.match(r"\s*\((\d+\.\d+)\)", line)
+        return float(match.group(1)) if match else None
+
+    def first_field(line):
+        head = line.split(",")[0].split()[0] if line.strip() else ""
+        try:
+            return float(head)
+        except ValueError:
+            return None  # comment or header line
+
+    def carmen_stamp(line):
+        fields = line.split()
+        return float(fields[-3]) if len(fields) > 3 and not line.startswith("#") else None
+
+    filter_lines("odom.candump", candump_stamp)
+    filter_lines("gt.tum", first_field)
+    filter_lines("labels.csv", first_field)
+    filter_lines("log.clf", carmen_stamp)
+    meta["duration_s"] = f"{duration_s:.9f}"
+    meta["truncated_by"] = "tests/board/hil.py"
+    with open(os.path.join(dst, "meta.txt"), "w", encoding="utf-8") as handle:
+        handle.write("# doa-sim replay folder (docs/replay-format.md), first duration_s seconds\n")
+        handle.writelines(f"{k}={v}\n" for k, v in meta.items())
+    return meta
 
 
 def lidar_schedule(data, packets, origin_ns, chunk=64):
@@ -162,12 +231,15 @@ class Run:
         return path
 
     def gtests(self):
-        tests_dir = os.path.join(self.args.cross_build, "tests")
-        names = sorted(n for n in os.listdir(tests_dir) if re.search(self.args.gtest_pattern, n)) \
-            if os.path.isdir(tests_dir) else []
-        if not names:
-            raise Failure(f"no cross-built test matching /{self.args.gtest_pattern}/ in {tests_dir}")
-        return names
+        """[(binary, gtest_filter)] from --board-gtests; every binary must be built."""
+        specs = []
+        for spec in self.args.board_gtests.split(","):
+            name, _, gfilter = spec.partition(":")
+            path = os.path.join(self.args.cross_build, "tests", name)
+            if not os.access(path, os.X_OK):
+                raise Failure(f"{path} missing: build the aarch64 preset first")
+            specs.append((name, gfilter or "*"))
+        return specs
 
     # -- preparation ------------------------------------------------------------------------------
     def prepare(self):
@@ -179,13 +251,24 @@ class Run:
         params = {}
         bins = []
         files = []
+        if "gtest" in steps or "hil" in steps:
+            full = os.path.join(self.work, "replay-full")
+            self.replay = os.path.join(self.work, "replay")
+            log(f"simulating scenario {self.args.scenario} (seed {self.args.seed}), replaying its "
+                f"first {self.args.duration_s:.0f} s")
+            run([self.native("doa-sim"), "run", "--scenario", self.args.scenario, "--out", full,
+                 "--seed", str(self.args.seed), "--quiet"], self.deadline, "doa-sim run")
+            self.meta = truncate_replay(full, self.replay, self.args.duration_s)
+            shutil.rmtree(full)
         if "probe" in steps:
             bins += [self.cross("doa-board-can-probe"), self.cross("doa-board-serial-probe")]
             params["PROBE_SERIAL_BYTES"] = str(self.args.probe_bytes)
         if "gtest" in steps:
-            names = self.gtests()
-            bins += [os.path.join(self.args.cross_build, "tests", n) for n in names]
-            params["GTESTS"] = " ".join(names)
+            specs = self.gtests()
+            bins += [os.path.join(self.args.cross_build, "tests", n) for n, _ in specs]
+            params["GTESTS"] = " ".join(f"{n}={f}" for n, f in specs)
+            params["SERIAL_GTESTS"] = " ".join(
+                n for n, _ in specs if re.search(self.args.serial_gtest_pattern, n))
         if "hil" in steps:
             self.prepare_hil(params, bins, files)
         params_path = os.path.join(self.work, "params")
@@ -202,43 +285,65 @@ class Run:
         run(cmd, self.deadline, "make-payload")
 
     def prepare_hil(self, params, bins, files):
-        replay = os.path.join(self.work, "replay")
-        log(f"simulating scenario {self.args.scenario}")
-        run([self.native("doa-sim"), "run", "--scenario", self.args.scenario, "--out", replay,
-             "--seed", str(self.args.seed)], self.deadline, "doa-sim run")
-        self.replay = replay
-
+        replay = self.replay
+        meta = self.meta
         shipped_path = os.path.join(REPO, "config", "doa-slamd.toml")
         with open(shipped_path, encoding="utf-8") as handle:
             shipped = handle.read()
-        config = board_config(shipped, {("lidar", "device"): '"/dev/ttyUSB0"',
-                                        ("lidar", "source"): '"serial"',
-                                        ("odometry", "source"): '"socketcan"',
-                                        ("odometry", "interface"): '"vcan0"'})
+        # The robot's config; only the device names (the adapter as the kernel names it, vcan0
+        # for can0) and the sensor calibration of the simulated robot (meta.txt) change.
+        overrides = {("lidar", "source"): '"serial"', ("lidar", "device"): '"/dev/ttyUSB0"',
+                     ("odometry", "source"): '"socketcan"', ("odometry", "interface"): '"vcan0"',
+                     # Buffering only: the emulated CPU runs an update 30-100x slower than the
+                     # A72, so the queues must hold the scans and odometry that arrive meanwhile.
+                     ("queues", "scan_capacity"): str(self.args.scan_queue),
+                     ("queues", "odometry_capacity"): "16384",
+                     ("sync", "odometry_ring"): "16384",
+                     # Results are bit-identical for any number of matching workers
+                     # (slam/filter_config.h); one worker uses the second host core.
+                     ("slam", "worker_threads"): str(self.args.workers)}
+        calibration = {("lidar", "clockwise"): "m10p_clockwise",
+                       ("lidar", "angle_offset_deg"): "m10p_angle_offset_deg",
+                       ("lidar", "min_range_m"): "m10p_min_range_m",
+                       ("lidar", "max_range_m"): "m10p_max_range_m",
+                       ("odometry", "effective_track_width_m"): "odometry_track_width_m",
+                       ("slam.laser", "mount_x_m"): "lidar_mount_x_m",
+                       ("slam.laser", "mount_y_m"): "lidar_mount_y_m",
+                       ("slam.laser", "mount_yaw_rad"): "lidar_mount_yaw_rad"}
+        for key, meta_key in calibration.items():
+            if meta_key in meta:
+                overrides[key] = meta[meta_key]
+        config = board_config(shipped, overrides)
         config_path = os.path.join(self.work, "doa-slamd.toml")
         with open(config_path, "w", encoding="utf-8") as handle:
             handle.write(config)
-        self.doa_mode = config_value(config, "slam", "doa", "off")
+        self.config_path = config_path
+        self.doa_mode = config_value(config, "doa", "source", "off")
         params["HIL"] = "1"
+        params["DAEMON_CONFIG"] = "/etc/doa-slamd/doa-slamd.toml"
         params["DAEMON_STATE_DIR"] = config_value(config, "output", "state_dir", "/var/lib/doa-slamd")
         params["DAEMON_SOCKET"] = config_value(config, "output", "socket_path",
                                                "/run/doa-slamd/doa-slamd.sock")
-        params["DAEMON_DRAIN_S"] = str(self.args.drain_s)
-        params["DAEMON_EXTRA_ARGS"] = ""
+        params["DAEMON_DRAIN_MAX_S"] = str(int(self.args.drain_max_s))
         bins += [self.cross("doa-slamd"), self.cross("doa-slamctl"), self.cross("doa-board-can-player")]
-        files += [f"{config_path}=/opt/doa/doa-slamd.toml",
+        files += [f"{config_path}={params['DAEMON_CONFIG']}",
                   f"{os.path.join(replay, 'odom.candump')}=/opt/doa/replay/odom.candump"]
+        offline_cmd = [self.native("doa-offline"), "--log", replay, "--config", config_path,
+                       "--doa", self.doa_mode,
+                       "--seed", config_value(config, "daemon", "seed", "42")]
+        if self.doa_mode == "hessian":
+            offline_cmd += ["--hessian-threshold", config_value(config, "doa", "hessian_threshold", "0.7")]
         if self.doa_mode == "network":
-            weights = config_value(config, "slam", "weights", "")
+            weights = config_value(config, "doa", "weights", "")
             local = os.path.join(REPO, "nn", "models", os.path.basename(weights))
             if not os.path.isfile(local):
-                raise Failure(f"config uses doa = \"network\" but {local} does not exist")
+                raise Failure(f"config uses [doa] source = \"network\" but {local} does not exist")
             files.append(f"{local}={weights}")
+            offline_cmd += ["--weights", local]
 
         log(f"native reference: doa-offline on the same replay (doa={self.doa_mode})")
         offline_out = os.path.join(self.work, "offline")
-        run([self.native("doa-offline"), "--log", replay, "--out", offline_out,
-             "--config", config_path], self.deadline, "doa-offline")
+        run(offline_cmd + ["--out", offline_out], self.deadline, "doa-offline")
         self.offline_traj = os.path.join(offline_out, "trajectory.tum")
 
     # -- the boot ------------------------------------------------------------------------------------
@@ -258,9 +363,16 @@ class Run:
                     self.feed_probe(board)
                 elif what == "ready" and "can-player" in fields["_words"]:
                     self.feed_replay(board, fields)
-                elif what in ("boot", "can-probe", "serial-probe", "gtest", "daemon",
-                              "can-player", "can-player-start", "host-fed", "evidence",
-                              "daemon-status", "daemon-log", "done", "warning"):
+                elif what == "ready" and "serial-gtest" in fields["_words"]:
+                    self.start_background_feed(board, fields["name"])
+                elif what == "gtest-case":
+                    words = [w for w in fields["_words"] if w not in ("[", "]")]
+                    log(f"guest: gtest-case {' '.join(words[:2])}")
+                if what == "gtest":
+                    self.stop_background_feed()
+                if what in ("boot", "can-probe", "serial-probe", "gtest", "daemon",
+                            "can-player", "can-player-start", "host-fed", "evidence",
+                            "daemon-status", "daemon-log", "done", "warning"):
                     self.results.setdefault(what, []).append(fields)
                     log(f"guest: {what} " + " ".join(f"{k}={v}" for k, v in fields.items()
                                                       if k != "_words") +
@@ -274,6 +386,32 @@ class Run:
         sent, late = board.feed(boardvm.wire_schedule(data, WIRE_BYTES_PER_S), time.monotonic())
         log(f"host: serial probe fed {sent} B at {WIRE_BYTES_PER_S:.0f} B/s "
             f"(crc32 {self.probe_crc:08x}, max late {late * 1e3:.1f} ms)")
+
+    def start_background_feed(self, board, test):
+        """The replay's M10P stream, paced by its index, while a live-serial unit test runs."""
+        with open(os.path.join(self.replay, "m10p.bin"), "rb") as handle:
+            data = handle.read()
+        packets = read_index(os.path.join(self.replay, "m10p.index"))
+        self._feed_stop = threading.Event()
+        result = {}
+
+        def feed():
+            result["sent"], result["late"] = board.feed(
+                lidar_schedule(data, packets, packets[0][1]), time.monotonic(), self._feed_stop)
+
+        self._feed_thread = threading.Thread(target=feed, daemon=True)
+        self._feed_thread.start()
+        self._feed_result = result
+        self._feed_test = test
+
+    def stop_background_feed(self):
+        if getattr(self, "_feed_thread", None) is None:
+            return
+        self._feed_stop.set()
+        self._feed_thread.join(timeout=10)
+        log(f"host: fed {self._feed_result.get('sent', 0)} B of m10p.bin to ttyUSB0 while "
+            f"{self._feed_test} ran")
+        self._feed_thread = None
 
     def feed_replay(self, board, fields):
         with open(os.path.join(self.replay, "m10p.bin"), "rb") as handle:
@@ -310,13 +448,15 @@ class Run:
                 self.fail(f"serial-probe: {ser} (host crc32 {self.probe_crc:08x})")
         if "gtest" in steps:
             ran = {g["name"]: g for g in self.results.get("gtest", [])}
-            for name in self.gtests():
+            for name, _ in self.gtests():
                 g = ran.get(name)
-                if g is None or g.get("exit") != "0" or g.get("failures") != "0":
+                if g is None or g.get("exit") != "0" or g.get("failures") != "0" or \
+                        g.get("tests") in (None, "", "0"):
                     self.fail(f"gtest {name} on the board: {g}")
                 elif g.get("skipped") not in ("0", None):
                     self.fail(f"gtest {name} skipped {g['skipped']} case(s) on the board, where "
-                              f"AF_CAN exists (log: {self.work}/out/gtest/{name}.log)")
+                              f"AF_CAN and the serial port exist "
+                              f"(log: {self.work}/out/gtest/{name}.log)")
         if "hil" in steps:
             self.check_hil()
 
@@ -383,12 +523,25 @@ def main():
                         type=lambda s: [x for x in s.split(",") if x])
     parser.add_argument("--scenario", default="eval-office")
     parser.add_argument("--seed", type=int, default=42)
-    parser.add_argument("--gtest-pattern", default="socketcan",
-                        help="regex over cross-built test binaries to run on the board")
+    parser.add_argument("--duration-s", type=float, default=20.0,
+                        help="replay only the scenario's first seconds (real-time on the board)")
+    parser.add_argument("--board-gtests",
+                        default="can_odom_sources_test:SocketCanFrameSourceTest.*,"
+                                "m10p_sources_test:SerialByteSourceTest.*",
+                        help="BINARY:GTEST_FILTER,... the cross-built cases that skip natively "
+                             "(no AF_CAN; libserialport cannot open a pty); the rest of those "
+                             "binaries runs in the qemu-user stage (make test-aarch64)")
+    parser.add_argument("--serial-gtest-pattern", default=r"^m10p_sources_test$",
+                        help="the binaries among them that read an M10P stream on /dev/ttyUSB0")
     parser.add_argument("--probe-bytes", type=int, default=100000)
     parser.add_argument("--tolerance-m", type=float, default=0.05)
     parser.add_argument("--lead-s", type=float, default=0.5)
-    parser.add_argument("--drain-s", type=float, default=2.0)
+    parser.add_argument("--drain-max-s", type=float, default=120.0,
+                        help="longest wait for the daemon to process its queued scans")
+    parser.add_argument("--scan-queue", type=int, default=256,
+                        help="[queues] scan_capacity on the board (shipped: 4); see README")
+    parser.add_argument("--workers", type=int, default=1,
+                        help="[slam] worker_threads on the board (shipped: 0)")
     parser.add_argument("--smp", type=int, default=4)
     parser.add_argument("--memory-mb", type=int, default=1024)
     parser.add_argument("--budget-s", type=float, default=280.0,

@@ -8,10 +8,16 @@
 //   player -> host  DOA-BOARD can-player-start t0_mono_ns=T origin_ns=O
 //   frame k is written at CLOCK_MONOTONIC T + (stamp_k - O), absolute-deadline sleeps
 //   player -> host  DOA-BOARD can-player result=pass frames=N sent=N ... (lateness statistics)
-// Usage: doa-board-can-player --log FILE [--iface vcan0]
+// The player stands in for the CAN controller, which on the robot delivers frames whatever the
+// CPU is doing: it runs SCHED_FIFO above the daemon's threads (config [realtime]: 80 at most),
+// pinned to a CPU the daemon does not pin to, with its memory locked, so a long filter update
+// on the emulated CPU does not delay the frames (which the daemon stamps on receipt).
+// Usage: doa-board-can-player --log FILE [--iface vcan0] [--rt-priority 90] [--cpu 2]
 #include <linux/can.h>
 #include <net/if.h>
+#include <sched.h>
 #include <sys/ioctl.h>
+#include <sys/mman.h>
 #include <sys/socket.h>
 #include <time.h>
 #include <unistd.h>
@@ -20,6 +26,7 @@
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -67,6 +74,28 @@ can_frame ToKernelFrame(const CanFrame& frame) {
   return out;
 }
 
+// SCHED_FIFO at `priority`, pinned to `cpu` (-1: not pinned), memory locked. Returns what
+// failed (empty when everything took effect); the replay still runs, with the reason printed.
+std::string BecomeRealtime(int priority, int cpu) {
+  std::string failed;
+  if (cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(static_cast<unsigned>(cpu), &set);
+    if (sched_setaffinity(0, sizeof(set), &set) != 0)
+      failed += "affinity:" + std::string(std::strerror(errno)) + ";";
+  }
+  if (priority > 0) {
+    sched_param param{};
+    param.sched_priority = priority;
+    if (sched_setscheduler(0, SCHED_FIFO, &param) != 0)
+      failed += "fifo:" + std::string(std::strerror(errno)) + ";";
+  }
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+    failed += "mlockall:" + std::string(std::strerror(errno)) + ";";
+  return failed;
+}
+
 double PercentileUs(std::vector<std::int64_t> values_ns, double fraction) {
   if (values_ns.empty()) return 0.0;
   const auto index = static_cast<std::size_t>(fraction * static_cast<double>(values_ns.size() - 1));
@@ -80,16 +109,27 @@ double PercentileUs(std::vector<std::int64_t> values_ns, double fraction) {
 int main(int argc, char** argv) {
   std::string log_path;
   std::string iface = "vcan0";
+  int rt_priority = 90;
+  int cpu = 2;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
     if (key == "--log") {
       log_path = argv[i + 1];
     } else if (key == "--iface") {
       iface = argv[i + 1];
+    } else if (key == "--rt-priority") {
+      rt_priority = std::atoi(argv[i + 1]);
+    } else if (key == "--cpu") {
+      cpu = std::atoi(argv[i + 1]);
+    } else {
+      log_path.clear();
+      break;
     }
   }
   if (log_path.empty()) {
-    std::fprintf(stderr, "usage: doa-board-can-player --log FILE [--iface vcan0]\n");
+    std::fprintf(stderr,
+                 "usage: doa-board-can-player --log FILE [--iface vcan0] [--rt-priority 90] "
+                 "[--cpu 2]\n");
     return 1;
   }
   const auto log = doa::can_odom::ReadCandumpFile(log_path);
@@ -109,9 +149,12 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  std::printf("DOA-BOARD ready can-player frames=%zu first_ns=%lld last_ns=%lld\n", frames.size(),
-              static_cast<long long>(frames.front().stamp_ns),
-              static_cast<long long>(frames.back().stamp_ns));
+  const std::string rt_failed = BecomeRealtime(rt_priority, cpu);
+  std::printf(
+      "DOA-BOARD ready can-player frames=%zu first_ns=%lld last_ns=%lld rt_priority=%d "
+      "cpu=%d rt_failed=\"%s\"\n",
+      frames.size(), static_cast<long long>(frames.front().stamp_ns),
+      static_cast<long long>(frames.back().stamp_ns), rt_priority, cpu, rt_failed.c_str());
   std::fflush(stdout);
   std::string word;
   long long origin_ns = 0;
