@@ -37,6 +37,10 @@ struct MatcherConfig {
   double minimum_score = 0.0;  // a match not above this keeps the motion-model pose
   int beam_step = 1;           // our decimation on top of lskip (1 = every beam)
   double free_cell_ratio = 1.4142135623730951;  // free-check distance back along the beam, cells
+  // The free-cell check itself (GMapping's code computes the cell's offset through world2map of
+  // a difference vector, which lands outside the map, so in practice its check always passes;
+  // false reproduces that).
+  bool free_cell_check = false;
   // Numerical Hessian of the matching cost at the match (for the `hessian` degeneracy rule);
   // costs 18 extra score evaluations per particle, so off unless a source needs it.
   bool compute_hessian = false;

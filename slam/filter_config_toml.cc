@@ -136,6 +136,7 @@ Status ApplyFilterConfigToml(std::string_view toml_text, std::string_view source
   matcher.Bind("minimum_score", m.minimum_score);
   matcher.Bind("beam_step", m.beam_step);
   matcher.Bind("free_cell_ratio", m.free_cell_ratio);
+  matcher.Bind("free_cell_check", m.free_cell_check);
   matcher.Bind("compute_hessian", m.compute_hessian);
   matcher.Bind("hessian_step_m", m.hessian_step_m);
   matcher.Bind("hessian_step_rad", m.hessian_step_rad);

@@ -82,6 +82,7 @@ ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet
   const double delta = map.delta_m();
   const double mean_unit = map.delta_m() / 65536.0;
   const double no_hit = -0.5 * inv_lsigma_;
+  const bool check_free = config_.free_cell_check;
   ScoreAndLikelihood result;
   for (std::uint32_t b = 0; b < beams.count; ++b) {
     const double hx = lp.x_m + c * beams.hit_x[b] - s * beams.hit_y[b];
@@ -123,6 +124,10 @@ ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet
           const Cell& cell = centre[dy * kTileSize + dx];
           double d2 = 0.0;
           if (!cell.IsOccupied() || !closer(dx, dy, cell, d2)) continue;
+          if (!check_free) {
+            best_d2 = d2;
+            continue;
+          }
           const Cell& free_cell = free_centre != nullptr ? free_centre[dy * kTileSize + dx]
                                                          : map.At(ihx + dx + ofx, ihy + dy + ofy);
           if (free_cell.IsFreeOrUnknown()) best_d2 = d2;
@@ -136,7 +141,7 @@ ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet
           const Cell& cell = map.At(ihx + dx, ihy + dy);
           double d2 = 0.0;
           if (!cell.IsOccupied() || !closer(dx, dy, cell, d2)) continue;
-          if (map.At(ihx + dx + ofx, ihy + dy + ofy).IsFreeOrUnknown()) best_d2 = d2;
+          if (!check_free || map.At(ihx + dx + ofx, ihy + dy + ofy).IsFreeOrUnknown()) best_d2 = d2;
         }
       }
     }
