@@ -1,9 +1,14 @@
-# Emulated-board (hardware-in-the-loop) harness: the probe programs that prove the guest's
-# SocketCAN and USB-serial plumbing. The harness itself is tests/board/run-board-test.
+# Emulated-board (hardware-in-the-loop) harness (tests/board/README.md): the probes that prove the
+# guest's SocketCAN and USB-serial plumbing, the CAN player that replays odom.candump onto vcan0,
+# and the unit tests of the pieces that need no board. The harness itself is run-board-test.
 doa_executable(NAME doa-board-can-probe SOURCES probes/can_probe.cc)
 doa_executable(NAME doa-board-serial-probe SOURCES probes/serial_probe.cc
                DEPS PkgConfig::LIBSERIALPORT ZLIB::ZLIB)
 doa_executable(NAME doa-board-can-player SOURCES player/can_player.cc DEPS doa::can_odom)
+
+# The instruction-budget tool's clock-independent parts (bench/board; doa_board_budgets is
+# defined there, after this folder, which CMake resolves at generate time).
+doa_test(NAME board_budgets_test SOURCES budget_helpers_test.cc DEPS doa_board_budgets doa::m10p)
 
 # The harness's pure Python parts (guest-line parser, pacing, config rewrite, trajectory
 # comparison); host-side code, so only in the native build.
