@@ -1,5 +1,6 @@
 #include "daemon/slam_worker.h"
 
+#include <algorithm>
 #include <thread>
 
 #include "common/monotonic_clock.h"
@@ -142,6 +143,10 @@ std::unique_ptr<MapSnapshot> SlamWorker::SnapshotNow() {
   snapshot->request = snapshot_requested_.load(std::memory_order_acquire);
   snapshot->image = slam::RenderMap(filter_.BestMap());
   snapshot->trajectory = filter_.BestTrajectory();
+  // As doa-offline writes it: TUM readers expect increasing time (stable for equal stamps).
+  std::stable_sort(
+      snapshot->trajectory.begin(), snapshot->trajectory.end(),
+      [](const StampedPose& a, const StampedPose& b) { return a.stamp_s < b.stamp_s; });
   return snapshot;
 }
 

@@ -9,7 +9,7 @@ doa_test(NAME daemon_config_test SOURCES config_test.cc map_store_test.cc DEPS d
 doa_library(NAME doa_daemon_test_support SOURCES replay_fixture.cc daemon_harness.cc
   DEPS GTest::gtest PUBLIC_DEPS doa::daemon doa::m10p doa::can_odom)
 doa_test(NAME daemon_replay_test SOURCES daemon_replay_test.cc
-  DEPS doa::daemon_test_support doa::m10p_io fmt::fmt)
+  DEPS doa::daemon_test_support doa::m10p_io doa::sim fmt::fmt)
 doa_test(NAME daemon_fault_test SOURCES daemon_fault_test.cc
   DEPS doa::daemon_test_support doa::m10p_io fmt::fmt)
 doa_test(NAME daemon_firmware_test SOURCES firmware_test.cc)

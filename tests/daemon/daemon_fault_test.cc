@@ -64,7 +64,8 @@ TEST(DaemonFaults, GarbageAndSilenceOnTheLidarLine) {
   TempDir dir;
   TinyReplayOptions options;
   options.duration_s = 4.5;
-  ASSERT_TRUE(WriteTinyReplay(dir.File("replay"), options).ok());
+  Result<TinyReplay> replay = WriteTinyReplay(dir.File("replay"), options);
+  ASSERT_TRUE(replay.ok());
   Result<m10p::PtyPair> pty = m10p::OpenPtyPair();
   ASSERT_TRUE(pty.ok()) << pty.error().message;
   auto index = m10p::ReadM10pIndexFile(dir.File("replay/m10p.index"));
@@ -72,7 +73,9 @@ TEST(DaemonFaults, GarbageAndSilenceOnTheLidarLine) {
   const std::string bytes = ReadText(dir.File("replay/m10p.bin"));
 
   const std::int64_t start_ns = MonotonicNowNs() + 1'500'000'000;
-  const std::int64_t origin_ns = index->front().stamp_ns;
+  // One origin for both schedules, the earlier stream's first stamp: the CAN log starts 0.1 s
+  // before the lidar, and its first frames must be delivered at their own times too.
+  const std::int64_t origin_ns = replay->first_can_stamp_ns;
   RunOptions run;
   run.config = SmallTestConfig();
   run.config_from_file = true;
@@ -99,8 +102,9 @@ TEST(DaemonFaults, GarbageAndSilenceOnTheLidarLine) {
   };
   write_garbage(3000);  // a line full of noise before the first packet
   // Lidar silent for [1.2 s, 2.6 s) of the replay; the CAN log keeps playing.
-  const std::int64_t silence_begin_ns = start_ns + 1'200'000'000;
-  const std::int64_t silence_end_ns = start_ns + 2'600'000'000;
+  const std::int64_t lidar_start_ns = start_ns + (replay->first_packet_stamp_ns - origin_ns);
+  const std::int64_t silence_begin_ns = lidar_start_ns + 1'200'000'000;
+  const std::int64_t silence_end_ns = lidar_start_ns + 2'600'000'000;
   bool garbage_mid_stream = false;
   std::map<std::string, std::string, std::less<>> during;
   std::map<std::string, std::string, std::less<>> after;
@@ -117,7 +121,7 @@ TEST(DaemonFaults, GarbageAndSilenceOnTheLidarLine) {
       after = QueryStatus(socket);
     }
     if (due_ns >= silence_begin_ns && due_ns < silence_end_ns) continue;
-    if (!garbage_mid_stream && due_ns >= start_ns + 600'000'000) {
+    if (!garbage_mid_stream && due_ns >= lidar_start_ns + 600'000'000) {
       write_garbage(500);
       garbage_mid_stream = true;
     }

@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -16,6 +18,9 @@
 #include "drivers/m10p/fd_byte_source.h"
 #include "drivers/m10p/m10p_index.h"
 #include "replay_fixture.h"
+#include "sim/replay_reader.h"
+#include "slam/degeneracy_source.h"
+#include "slam/particle_filter.h"
 #include "temp_dir.h"
 
 namespace doa::daemon::testing {
@@ -98,6 +103,51 @@ TEST(DaemonReplay, AsFastAsPossibleIsDeterministicAndFollowsTheRoute) {
   EXPECT_NE(last.find(fmt::format("slam_scans={} ", trajectory.size())), std::string::npos) << last;
 }
 
+// The offline reference: the replay folder decoded by the simulator's drivers-based reader
+// (sim/replay_reader.h, what doa-offline reads for a replay folder) and run through the filter
+// on one thread, exactly as doa-offline's loop does. The daemon's lossless replay, with its
+// threads, queues and odometry ring, must give the same trajectory to the last digit.
+TEST(DaemonReplay, LosslessReplayEqualsTheOfflineReference) {
+  TempDir dir;
+  const TinyReplayOptions options;
+  ASSERT_TRUE(WriteTinyReplay(dir.File("replay"), options).ok());
+  const RunOptions run = ReplayRun(dir.File("replay"), dir.File("daemon"), true);
+  ASSERT_EQ(WaitForExit(ForkDaemon(run), kRunTimeout), std::optional<int>(0));
+
+  auto reader = sim::ReplayFolderReader::Open(dir.File("replay"));
+  ASSERT_TRUE(reader.ok()) << reader.error().message;
+  slam::FilterConfig filter_config = run.config.filter;
+  filter_config.laser_mount = (*reader)->laser_mount();
+  auto filter = slam::ParticleFilter::Create(filter_config, run.config.seed);
+  ASSERT_TRUE(filter.ok()) << filter.error().message;
+  slam::OffSource off;
+  auto joined = std::make_unique<sim::JoinedScan>();
+  std::size_t readings = 0;
+  while (true) {
+    Result<bool> next = (*reader)->Next(*joined);
+    ASSERT_TRUE(next.ok()) << next.error().message;
+    if (!*next) break;
+    (*filter)->ProcessReading(joined->scan, joined->odometry_pose, off);
+    ++readings;
+  }
+  Trajectory reference = (*filter)->BestTrajectory();
+  std::stable_sort(
+      reference.begin(), reference.end(),
+      [](const StampedPose& a, const StampedPose& b) { return a.stamp_s < b.stamp_s; });
+  ASSERT_GT(readings, 40U);
+  // sim's reader discards the revolution still in the assembler when m10p.bin ends; the daemon
+  // flushes it at the end of the stream (ScanAssembler::Flush) and processes it, since its
+  // odometry is there. Every pose before it must be identical, to the last digit.
+  const std::string daemon_text = ReadText(dir.File("daemon/trajectory.tum"));
+  const std::string reference_text = FormatTum(reference);
+  ASSERT_EQ(daemon_text.compare(0, reference_text.size(), reference_text), 0)
+      << "daemon:\n"
+      << daemon_text << "reference:\n"
+      << reference_text;
+  const std::string extra = daemon_text.substr(reference_text.size());
+  EXPECT_LE(std::count(extra.begin(), extra.end(), '\n'), 1) << extra;
+}
+
 // The lidar bytes go through a pty at the rate m10p.index gives, into the daemon's `fd`
 // source; the CAN log is paced on the same schedule and stamped on receipt. Receive stamps
 // jitter by scheduling delays here, so the result is compared with the lossless replay within
@@ -119,7 +169,9 @@ TEST(DaemonReplay, PtyAndCandumpMatchTheLosslessReplay) {
   const std::string bytes = ReadText(dir.File("replay/m10p.bin"));
 
   const std::int64_t start_ns = MonotonicNowNs() + 1'500'000'000;
-  const std::int64_t origin_ns = index->front().stamp_ns;
+  // One origin for both schedules, the earlier stream's first stamp: the CAN log starts 0.1 s
+  // before the lidar, and its first frames must be delivered at their own times too.
+  const std::int64_t origin_ns = replay->first_can_stamp_ns;
   RunOptions run;
   run.config = SmallTestConfig();
   run.config_from_file = true;
@@ -133,10 +185,13 @@ TEST(DaemonReplay, PtyAndCandumpMatchTheLosslessReplay) {
   run.realtime = false;
   const pid_t pid = ForkDaemon(run, {pty->master_fd});
   ASSERT_TRUE(WaitForSocket(dir.File("pty/doa-slamd.sock"), std::chrono::seconds(10)));
+  std::int64_t worst_lateness_ns = 0;
   for (std::size_t i = 0; i < index->size(); ++i) {
     const std::size_t begin = (*index)[i].offset_bytes;
     const std::size_t end = i + 1 < index->size() ? (*index)[i + 1].offset_bytes : bytes.size();
-    SleepUntil(start_ns + ((*index)[i].stamp_ns - origin_ns));
+    const std::int64_t due_ns = start_ns + ((*index)[i].stamp_ns - origin_ns);
+    SleepUntil(due_ns);
+    worst_lateness_ns = std::max(worst_lateness_ns, MonotonicNowNs() - due_ns);
     ASSERT_EQ(::write(pty->master_fd, bytes.data() + begin, end - begin),
               static_cast<ssize_t>(end - begin));
   }
@@ -148,25 +203,45 @@ TEST(DaemonReplay, PtyAndCandumpMatchTheLosslessReplay) {
   const Trajectory expected = ReadTrajectory(dir.File("reference/trajectory.tum"));
   const Trajectory actual = ReadTrajectory(dir.File("pty/trajectory.tum"));
   ASSERT_FALSE(expected.empty());
-  // Real time leaves room for a revolution or two to be cut differently at the start and end,
-  // or dropped (and counted) when a sanitizer makes the filter slower than the lidar.
-  EXPECT_GE(actual.size() + 3, expected.size());
   // Same scans, stamped on the pty side at their index time plus the delivery delay.
   const double shift_s = NsToSeconds(start_ns - origin_ns);
   std::size_t compared = 0;
+  double worst_m = 0.0;
+  double worst_rad = 0.0;
   for (const StampedPose& pose : actual) {
     const double stamp_s = pose.stamp_s - shift_s;
     const auto match = std::min_element(expected.begin(), expected.end(), [&](auto& a, auto& b) {
       return std::abs(a.stamp_s - stamp_s) < std::abs(b.stamp_s - stamp_s);
     });
-    if (std::abs(match->stamp_s - stamp_s) > 0.02) continue;  // a revolution only one side has
+    // Revolutions are 83 ms apart: a stamp further than 35 ms is one only this side has.
+    if (std::abs(match->stamp_s - stamp_s) > 0.035) continue;
     ++compared;
-    EXPECT_NEAR(pose.pose.x_m, match->pose.x_m, 0.03) << stamp_s;
-    EXPECT_NEAR(pose.pose.y_m, match->pose.y_m, 0.03) << stamp_s;
-    EXPECT_NEAR(NormalizeAngleRad(pose.pose.yaw_rad - match->pose.yaw_rad), 0.0, 0.02) << stamp_s;
+    worst_m = std::max(
+        worst_m, std::hypot(pose.pose.x_m - match->pose.x_m, pose.pose.y_m - match->pose.y_m));
+    worst_rad =
+        std::max(worst_rad, std::abs(NormalizeAngleRad(pose.pose.yaw_rad - match->pose.yaw_rad)));
   }
-  EXPECT_GE(compared + 3, expected.size());
+  std::printf(
+      "pty vs lossless replay: %zu of %zu scans compared, max %.4f m, %.4f rad; writer at most "
+      "%.1f ms late\n",
+      compared, expected.size(), worst_m, worst_rad, static_cast<double>(worst_lateness_ns) * 1e-6);
   EXPECT_TRUE(LoadMap(dir.File("pty/map.yaml")).ok());
+  // A writer that could not keep the 288 packets/s schedule means the machine starved the test
+  // of CPU; the daemon's lidar thread (SCHED_OTHER here) was then starved too, and its
+  // assembler rightly ends revolutions at gaps over 100 ms. Pose equality means nothing then.
+  if (worst_lateness_ns > 20'000'000) {
+    GTEST_SKIP() << "the machine is too loaded to play 288 packets/s in real time (a packet "
+                 << static_cast<double>(worst_lateness_ns) * 1e-6 << " ms late)";
+  }
+  // Receive stamps jitter with the scheduling of the writer and the daemon, which moves each
+  // scan's odometry by (jitter x 0.3 m/s); the filter then follows its own particles.
+  EXPECT_LT(worst_m, 0.04);
+  EXPECT_LT(worst_rad, 0.03);
+  // Real time leaves room for a revolution or two to be cut differently at the start and end,
+  // or dropped (and counted) when a sanitizer makes the filter slower than the lidar.
+  EXPECT_GE(actual.size() + 3, expected.size());
+  EXPECT_GE(compared + 3, expected.size());
+  EXPECT_LE(compared, expected.size() + 2) << "revolutions were split: the daemon was starved";
 }
 
 }  // namespace

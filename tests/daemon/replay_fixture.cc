@@ -132,6 +132,7 @@ Result<TinyReplay> WriteTinyReplay(const std::string& dir, const TinyReplayOptio
     frames.push_back(can_odom::agilex::EncodeMotionState(motion, stamp + 1'000'000));
   }
   summary.can_frames = frames.size();
+  summary.first_can_stamp_ns = frames.front().stamp_ns;
   if (Status s = can_odom::WriteCandumpFile(dir + "/odom.candump", frames); !s) return s.error();
 
   const std::string meta =

@@ -28,6 +28,7 @@ struct TinyReplay {
   std::uint64_t revolutions = 0;
   std::uint64_t can_frames = 0;
   std::int64_t first_packet_stamp_ns = 0;  // m10p.index's first stamp
+  std::int64_t first_can_stamp_ns = 0;     // odom.candump's first stamp (earlier)
 };
 
 // The robot's true pose (world frame) at a stamp of the replay's clock.
