@@ -12,4 +12,11 @@ doa_test(NAME daemon_replay_test SOURCES daemon_replay_test.cc
   DEPS doa::daemon_test_support doa::m10p_io doa::sim fmt::fmt)
 doa_test(NAME daemon_fault_test SOURCES daemon_fault_test.cc
   DEPS doa::daemon_test_support doa::m10p_io fmt::fmt)
+# The fault test also drives the real doa-slamctl binary (under the emulator when cross-built).
+if(TARGET daemon_fault_test)
+  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " slamctl_emulator)
+  target_compile_definitions(daemon_fault_test PRIVATE
+    DOA_SLAMCTL_COMMAND="${slamctl_emulator} $<TARGET_FILE:doa-slamctl>")
+  add_dependencies(daemon_fault_test doa-slamctl)
+endif()
 doa_test(NAME daemon_firmware_test SOURCES firmware_test.cc)

@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/inotify.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -47,6 +49,23 @@ std::uint64_t Field(const std::map<std::string, std::string, std::less<>>& field
                     const std::string& key) {
   const auto it = fields.find(key);
   return it == fields.end() ? 0 : std::stoull(it->second);
+}
+
+struct Slamctl {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Slamctl RunSlamctl(const std::string& arguments) {
+  Slamctl run;
+  FILE* pipe = ::popen((std::string(DOA_SLAMCTL_COMMAND) + " " + arguments + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return run;
+  char chunk[512];
+  std::size_t n = 0;
+  while ((n = std::fread(chunk, 1, sizeof chunk, pipe)) > 0) run.output.append(chunk, n);
+  const int status = ::pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
 }
 
 RunOptions RealTimeReplay(const std::string& folder, const std::string& out) {
@@ -207,7 +226,23 @@ TEST(DaemonFaults, SigtermMidRunSavesAndExitsZero) {
   const pid_t pid = ForkDaemon(RealTimeReplay(dir.File("replay"), dir.File("out")));
   const std::string socket = dir.File("out/doa-slamd.sock");
   ASSERT_TRUE(WaitForSocket(socket, std::chrono::seconds(10)));
-  SleepUntil(MonotonicNowNs() + 1'500'000'000);
+  SleepUntil(MonotonicNowNs() + 1'000'000'000);
+  // doa-slamctl, the binary, against the running daemon.
+  const Slamctl pose = RunSlamctl("--socket " + socket + " pose");
+  EXPECT_EQ(pose.exit_code, 0) << pose.output;
+  EXPECT_EQ(pose.output.rfind("pose kind=", 0), 0U) << pose.output;
+  const Slamctl status = RunSlamctl("--socket " + socket + " status");
+  EXPECT_EQ(status.exit_code, 0) << status.output;
+  EXPECT_NE(status.output.find("\nlidar=ok\n"), std::string::npos) << status.output;
+  const Slamctl saved = RunSlamctl("--socket " + socket + " save-map " + dir.File("manual"));
+  EXPECT_EQ(saved.exit_code, 0) << saved.output;
+  EXPECT_EQ(saved.output, "ok saved=" + dir.File("manual.yaml") + "\n");
+  EXPECT_TRUE(LoadMap(dir.File("manual.yaml")).ok());
+  const Slamctl nobody = RunSlamctl("--socket " + dir.File("nobody.sock") + " pose");
+  EXPECT_EQ(nobody.exit_code, 1);
+  EXPECT_NE(nobody.output.find("is doa-slamd running?"), std::string::npos) << nobody.output;
+
+  SleepUntil(MonotonicNowNs() + 500'000'000);
   const std::uint64_t scans_before = Field(QueryStatus(socket), "slam_scans");
   ASSERT_EQ(::kill(pid, SIGTERM), 0);
   const std::int64_t signalled_ns = MonotonicNowNs();
