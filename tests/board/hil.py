@@ -213,6 +213,7 @@ class Run:
         self.evidence = []
         self.start = time.monotonic()
         self.deadline = self.start + args.budget_s
+        self.load_at_start = os.getloadavg()[0]
 
     def fail(self, message):
         self.failures.append(message)
@@ -298,10 +299,7 @@ class Run:
                      # A72, so the queues must hold the scans and odometry that arrive meanwhile.
                      ("queues", "scan_capacity"): str(self.args.scan_queue),
                      ("queues", "odometry_capacity"): "16384",
-                     ("sync", "odometry_ring"): "16384",
-                     # Results are bit-identical for any number of matching workers
-                     # (slam/filter_config.h); one worker uses the second host core.
-                     ("slam", "worker_threads"): str(self.args.workers)}
+                     ("sync", "odometry_ring"): "16384"}
         calibration = {("lidar", "clockwise"): "m10p_clockwise",
                        ("lidar", "angle_offset_deg"): "m10p_angle_offset_deg",
                        ("lidar", "min_range_m"): "m10p_min_range_m",
@@ -506,6 +504,9 @@ class Run:
                 f"max_yaw={c['max_yaw_deg']:.2f} deg path={c['reference_length_m']:.1f} m "
                 f"(tolerance rmse <= {self.args.tolerance_m} m)")
         elapsed = time.monotonic() - self.start
+        # Emulated real time depends on host CPU: a loaded host shows up as late CAN frames.
+        log(f"host: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} "
+            f"(at start {self.load_at_start:.1f})")
         verdict = "PASS" if not self.failures else "FAIL"
         log(f"result={verdict} steps={','.join(self.args.steps)} failures={len(self.failures)} "
             f"elapsed_s={elapsed:.1f} work={self.work}")
@@ -540,8 +541,6 @@ def main():
                         help="longest wait for the daemon to process its queued scans")
     parser.add_argument("--scan-queue", type=int, default=256,
                         help="[queues] scan_capacity on the board (shipped: 4); see README")
-    parser.add_argument("--workers", type=int, default=1,
-                        help="[slam] worker_threads on the board (shipped: 0)")
     parser.add_argument("--smp", type=int, default=4)
     parser.add_argument("--memory-mb", type=int, default=1024)
     parser.add_argument("--budget-s", type=float, default=280.0,
