@@ -6,6 +6,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <thread>
 
 #include "common/monotonic_clock.h"
@@ -31,7 +32,8 @@ pid_t ForkDaemon(const RunOptions& options, std::initializer_list<int> close_in_
   if (pid == 0) {
     for (int fd : close_in_child) ::close(fd);
     const int code = RunDaemon(options);
-    ::_exit(code);
+    // exit(), not _exit(): LeakSanitizer checks the daemon itself when the child ends.
+    std::exit(code);
   }
   return pid;
 }
