@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+
+#include "drivers/m10p/m10p_packet.h"
 
 namespace doa::sim {
 namespace {
@@ -10,6 +13,38 @@ constexpr double kPacketSpan_deg = 15.0;
 constexpr int kPacketOverheadBytes = 20;  // header, length, angle, speed, time stamp, tail
 
 }  // namespace
+
+Status ValidateLidarConfig(const LidarConfig& config) {
+  auto fail = [](const std::string& what) { return Status(Error{what}); };
+  if (!(config.rotation_hz > 0.0) || !(config.points_per_second > 0.0)) {
+    return fail("rotation_hz and points_per_second must be > 0");
+  }
+  const double points_per_packet =
+      config.points_per_second / (LidarSimulator::kPacketsPerRevolution * config.rotation_hz);
+  if (points_per_packet > static_cast<double>(m10p::kMaxPointsPerPacket)) {
+    return fail("points_per_second / (24 · rotation_hz) = " + std::to_string(points_per_packet) +
+                " points per packet, above the " + std::to_string(m10p::kMaxPointsPerPacket) +
+                " that fit in one packet");
+  }
+  if (points_per_packet < 1.0) return fail("fewer than one point per packet");
+  // 10 bits a byte, 20 + 2n bytes a packet, 24 packets a revolution.
+  const double bits_per_s = (20.0 + 2.0 * points_per_packet) *
+                            LidarSimulator::kPacketsPerRevolution * config.rotation_hz * 10.0;
+  if (bits_per_s > config.baud) {
+    return fail("the packet stream needs " + std::to_string(bits_per_s) + " bit/s, above baud " +
+                std::to_string(config.baud));
+  }
+  if (!(config.min_range_m >= 0.0) || !(config.min_range_m < config.max_range_m)) {
+    return fail("min_range_m must be >= 0 and below max_range_m");
+  }
+  if (!(config.detect_range_m > 0.0)) return fail("detect_range_m must be > 0");
+  if (config.range_noise_m < 0.0 || config.range_noise_per_m < 0.0 ||
+      config.dropout_probability < 0.0 || config.dropout_probability > 1.0 ||
+      config.latency_s < 0.0 || config.latency_jitter_s < 0.0 || config.start_delay_s < 0.0) {
+    return fail("noise, dropout, latency and start delay must be >= 0 (dropout <= 1)");
+  }
+  return Status::Ok();
+}
 
 std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream) {
   // SplitMix64 finaliser over seed and stream id: distinct streams are uncorrelated.

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/pose2d.h"
+#include "common/result.h"
 #include "drivers/m10p/m10p_geometry.h"
 #include "sim/ray_caster.h"
 #include "sim/route.h"
@@ -110,6 +111,10 @@ class LidarSimulator {
   std::uint64_t next_index_ = 0;
   double last_stamp_s_ = 0.0;
 };
+
+// Checks what the model needs to stay inside the protocol (≤ 80 points per packet, a link fast
+// enough for the stream, a valid window); the error names the field.
+Status ValidateLidarConfig(const LidarConfig& config);
 
 // Deterministic, well-mixed seeds for independent random streams from one scenario seed.
 std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream);

@@ -222,20 +222,8 @@ Status ParseLidar(const toml::table& table, const std::string& file, LidarConfig
   DOA_TRY(s.Number("mount_y_m", lidar.mount.y_m, -5.0, 5.0));
   DOA_TRY(s.Degrees("mount_yaw_deg", lidar.mount.yaw_rad, -180.0, 180.0));
   DOA_TRY(s.Finish());
-  if (lidar.min_range_m >= lidar.max_range_m) {
-    return Error{file + ": [lidar] min_range_m must be below max_range_m"};
-  }
-  // A data packet may carry at most 80 points (length ≤ 180 bytes).
-  const double points_per_packet = lidar.points_per_second / (24.0 * lidar.rotation_hz);
-  if (points_per_packet > 80.0) {
-    return Error{file + ": [lidar] points_per_second / (24 · rotation_hz) = " +
-                 std::to_string(points_per_packet) + " points per packet, above the 80 that fit"};
-  }
-  // The serial link must carry the stream: 10 bits per byte, 20 + 2n bytes per packet.
-  const double bytes_per_s = (20.0 + 2.0 * points_per_packet) * 24.0 * lidar.rotation_hz;
-  if (bytes_per_s * 10.0 > lidar.baud) {
-    return Error{file + ": [lidar] the packet stream needs " + std::to_string(bytes_per_s * 10.0) +
-                 " bit/s, above baud"};
+  if (Status valid = ValidateLidarConfig(lidar); !valid) {
+    return Error{file + ": [lidar] " + valid.error().message};
   }
   return Status::Ok();
 }

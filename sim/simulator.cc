@@ -240,6 +240,17 @@ Result<std::unique_ptr<Simulator>> Simulator::Create(const Scenario& scenario,
                                                      std::optional<std::uint64_t> seed) {
   auto route = Route::Plan(scenario.route);
   if (!route) return Error{scenario.name + ": " + route.error().message};
+  if (Status s = ValidateLidarConfig(scenario.lidar); !s) {
+    return Error{scenario.name + ": lidar: " + s.error().message};
+  }
+  if (!(scenario.odometry.rate_hz > 0.0) || !(scenario.odometry.state_rate_hz > 0.0) ||
+      !(scenario.odometry.track_width_m > 0.0)) {
+    return Error{scenario.name +
+                 ": odometry: rate_hz, state_rate_hz and track_width_m must be > 0"};
+  }
+  if (scenario.world.segments.empty() && scenario.world.circles.empty()) {
+    return Error{scenario.name + ": the world is empty"};
+  }
   auto impl = std::make_unique<Impl>(scenario, seed.value_or(scenario.seed), std::move(*route));
   return std::unique_ptr<Simulator>(new Simulator(std::move(impl)));
 }

@@ -42,8 +42,8 @@ bool SameBits(const LaserScan& a, const LaserScan& b) {
 class ReplayTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    scenario_ =
-        new Scenario(testing::ShortScenario("eval-office", {{1.2, 6.0}, {2.5, 6.0}, {2.5, 4.0}}));
+    scenario_ = new Scenario(
+        testing::ShortScenario("eval-office", {{1.2, 6.0}, {2.5, 6.0}, {2.5, 5.0}}, 0.3));
     scenario_->lidar.packet_phase_deg = 7.3;  // one packet per revolution straddles 0°
     scenario_->odometry.initial_right_mm = -2147482000;
     dir_ =

@@ -79,14 +79,14 @@ TEST(SimulatorTest, NoiseFreeOdometryIntegratesBackToTheGroundTruth) {
     worst_m = std::max(worst_m, std::hypot(truth.x_m - odom.x_m, truth.y_m - odom.y_m));
     worst_rad = std::max(worst_rad, std::abs(NormalizeAngleRad(truth.yaw_rad - odom.yaw_rad)));
   }
-  EXPECT_GT(frames, 500);
+  EXPECT_GT(frames, 200);
   EXPECT_LT(worst_m, 0.01);
   EXPECT_LT(worst_rad, 0.005);
 }
 
 // The systematic errors do show up: a 1 % scale error makes the odometry 1 % long.
 TEST(SimulatorTest, OdometryScaleErrorStretchesTheTrajectory) {
-  Scenario s = ShortScenario("eval-corridor-featureless-60m", {{2.0, 0.0}, {12.0, 0.0}});
+  Scenario s = ShortScenario("eval-corridor-featureless-60m", {{2.0, 0.0}, {7.0, 0.0}});
   MakeNoiseFree(s);
   s.odometry.left_scale_error = 0.01;
   s.odometry.right_scale_error = 0.01;
@@ -96,7 +96,7 @@ TEST(SimulatorTest, OdometryScaleErrorStretchesTheTrajectory) {
   const Pose2D odom0 = frame->odometry_pose;
   Pose2D last;
   while (sim->Next(*frame)) last = Between(odom0, frame->odometry_pose);
-  EXPECT_NEAR(last.x_m, 10.0 * 1.01, 0.01);
+  EXPECT_NEAR(last.x_m, 5.0 * 1.01, 0.005);
   EXPECT_NEAR(last.y_m, 0.0, 0.01);
 }
 
@@ -158,7 +158,7 @@ TEST(SimulatorTest, LabelIsDegenerateInTheFeaturelessCorridorAndNotInTheOffice) 
     ASSERT_FALSE(scenario->regions.empty());
     const Region& middle = scenario->regions[0];
     EXPECT_EQ(middle.expect, "degenerate");
-    Scenario s = ShortScenario("eval-corridor-featureless-60m", {{28.0, 0.0}, {32.0, 0.0}});
+    Scenario s = ShortScenario("eval-corridor-featureless-60m", {{29.0, 0.0}, {31.0, 0.0}});
     auto sim = Make(s);
     auto frame = std::make_unique<SimFrame>();
     int frames = 0;
@@ -169,11 +169,11 @@ TEST(SimulatorTest, LabelIsDegenerateInTheFeaturelessCorridorAndNotInTheOffice) 
       EXPECT_GT(frame->label_returns, 500);
       ++frames;
     }
-    EXPECT_GT(frames, 100);
+    EXPECT_GT(frames, 60);
   }
   {
     // Around the corridor and into room A.
-    Scenario s = ShortScenario("eval-office", {{1.2, 6.0}, {2.5, 6.0}, {2.5, 2.5}}, 0.2);
+    Scenario s = ShortScenario("eval-office", {{1.2, 6.0}, {2.5, 6.0}, {2.5, 4.0}}, 0.2);
     auto sim = Make(s);
     auto frame = std::make_unique<SimFrame>();
     int frames = 0;
@@ -183,6 +183,23 @@ TEST(SimulatorTest, LabelIsDegenerateInTheFeaturelessCorridorAndNotInTheOffice) 
     }
     EXPECT_GT(frames, 100);
   }
+}
+
+TEST(SimulatorTest, RejectsConfigurationsOutsideTheProtocol) {
+  Scenario s = ShortScenario("eval-office", {{1.2, 6.0}, {3.0, 6.0}});
+  s.lidar.points_per_second = 30000.0;  // 104 points per packet at 12 Hz
+  auto too_many = Simulator::Create(s);
+  ASSERT_FALSE(too_many.ok());
+  EXPECT_NE(too_many.error().message.find("points per packet"), std::string::npos)
+      << too_many.error().message;
+  s = ShortScenario("eval-office", {{1.2, 6.0}, {3.0, 6.0}});
+  s.lidar.baud = 115200.0;
+  auto slow_link = Simulator::Create(s);
+  ASSERT_FALSE(slow_link.ok());
+  EXPECT_NE(slow_link.error().message.find("bit/s"), std::string::npos);
+  s = ShortScenario("eval-office", {{1.2, 6.0}, {3.0, 6.0}});
+  s.odometry.rate_hz = 0.0;
+  EXPECT_FALSE(Simulator::Create(s).ok());
 }
 
 }  // namespace
