@@ -56,7 +56,7 @@ def parse_fields(line):
 
 class Board:
     def __init__(self, cache_dir, payload, workdir, smp=4, memory_mb=1024, icount_shift=None,
-                 with_serial=True, results_disk_mb=64, console_log="console.log"):
+                 with_serial=True, results_disk_mb=64, console_log="console.log", host_nice=0):
         self.image = read_image_env(cache_dir)
         self.payload = payload
         self.workdir = workdir
@@ -65,6 +65,8 @@ class Board:
         self.icount_shift = icount_shift
         self.with_serial = with_serial
         self.results_disk_mb = results_disk_mb
+        self.host_nice = host_nice
+        self.host_nice_applied = 0
         self.console_log_path = os.path.join(workdir, console_log)
         self.proc = None
         self.serial = None
@@ -105,8 +107,26 @@ class Board:
             cmd += ["-device", "qemu-xhci", "-chardev", f"socket,id=lidar,path={sock_path}",
                     "-device", "usb-serial,chardev=lidar"]
         self.boot_started = time.monotonic()
+        # The board is a real-time system: with MTTCG a broadcast TLB flush stops every vCPU
+        # until all of them have run, so on a busy host one starved vCPU thread stalls the others
+        # (the CAN player's frames go out late). Every qemu thread inherits the nice value set
+        # before exec; a negative one needs root, without it the board runs at normal priority.
+        nice = self.host_nice
+
+        def lower_nice():
+            if nice:
+                try:
+                    os.nice(nice)
+                except OSError:
+                    pass
+
         self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                     stderr=subprocess.STDOUT)
+                                     stderr=subprocess.STDOUT, preexec_fn=lower_nice)
+        try:
+            with open(f"/proc/{self.proc.pid}/stat", encoding="ascii") as stat:
+                self.host_nice_applied = int(stat.read().rsplit(")", 1)[1].split()[16])
+        except (OSError, ValueError, IndexError):
+            self.host_nice_applied = 0
         self._reader = threading.Thread(target=self._read_console, daemon=True)
         self._reader.start()
         if self.with_serial:

@@ -348,10 +348,12 @@ class Run:
     def boot(self):
         guest_deadline = self.deadline - 10  # keep time to compare and report
         board = boardvm.Board(self.args.cache, self.payload, os.path.join(self.work, "vm"),
-                              smp=self.args.smp, memory_mb=self.args.memory_mb)
+                              smp=self.args.smp, memory_mb=self.args.memory_mb,
+                              host_nice=self.args.host_nice)
         with board:
             board.start()
-            log(f"booting qemu-system-aarch64 -M virt -cpu cortex-a72 -smp {self.args.smp}")
+            log(f"booting qemu-system-aarch64 -M virt -cpu cortex-a72 -smp {self.args.smp} "
+                f"(host nice {board.host_nice_applied})")
             while True:
                 event = board.next_event(guest_deadline)
                 if event is None:
@@ -542,6 +544,8 @@ def main():
     parser.add_argument("--scan-queue", type=int, default=256,
                         help="[queues] scan_capacity on the board (shipped: 4); see README")
     parser.add_argument("--smp", type=int, default=4)
+    parser.add_argument("--host-nice", type=int, default=-10,
+                        help="nice value of qemu on the host (negative needs root; 0: normal)")
     parser.add_argument("--memory-mb", type=int, default=1024)
     parser.add_argument("--budget-s", type=float, default=280.0,
                         help="the whole stage's time bound, image build included")
