@@ -107,9 +107,9 @@ class Board:
             cmd += ["-device", "qemu-xhci", "-chardev", f"socket,id=lidar,path={sock_path}",
                     "-device", "usb-serial,chardev=lidar"]
         self.boot_started = time.monotonic()
-        # The board is a real-time system: with MTTCG a broadcast TLB flush stops every vCPU
-        # until all of them have run, so on a busy host one starved vCPU thread stalls the others
-        # (the CAN player's frames go out late). Every qemu thread inherits the nice value set
+        # The board is a real-time system: with MTTCG, cross-vCPU work (broadcast TLB flushes)
+        # waits until every vCPU thread has run, so on a busy host one starved vCPU thread stalls
+        # the others (the CAN player's frames go out late). Every qemu thread inherits the nice value set
         # before exec; a negative one needs root, without it the board runs at normal priority.
         nice = self.host_nice
 

@@ -6,10 +6,11 @@ One boot of qemu-system-aarch64 -M virt -cpu cortex-a72 -smp 4 runs, in order:
           (libserialport on /dev/ttyUSB0 at 500000 8N1; the host sends seeded random bytes at the
           500000-baud wire rate and checks count and CRC-32);
   gtest   the cross-built SocketCAN unit tests, which skip natively (no AF_CAN on this machine);
-  hil     doa-slamd with its shipped config (only the port and CAN interface names changed) reads
-          the replay's M10P bytes, which the host feeds through the emulated FTDI adapter paced by
-          m10p.index, and its 0x311/0x221 frames, which doa-board-can-player writes onto vcan0 at
-          their timestamps; both start on one "go" so they share the replay's time origin.
+  hil     doa-slamd with its shipped config (device names, the simulated robot's calibration and
+          queue depths changed; README.md says why) reads the replay's M10P bytes, which the host
+          feeds through the emulated FTDI adapter paced by m10p.index, and its 0x311/0x221 frames,
+          which doa-board-can-player writes onto vcan0 at their timestamps; both start on one
+          "go" so they share the replay's time origin.
 The daemon's trajectory is then compared with doa-offline's run of the same replay on the host.
 """
 
@@ -498,6 +499,18 @@ class Run:
         if hasattr(self, "replay_fed"):
             log("host feed: " + " ".join(f"{k}={v:.1f}" if isinstance(v, float) else f"{k}={v}"
                                          for k, v in self.replay_fed.items()))
+        status = {}
+        for line in self.results.get("daemon-status", []):
+            status.update({k: v for k, v in line.items() if k != "_words"})
+        if status:
+            player = (self.results.get("can-player") or [{}])[-1]
+            keys = ("lidar_bytes", "lidar_scans", "scan_drops", "lidar_parse_errors", "can_frames",
+                    "odometry_samples", "odometry_drops", "slam_scans", "slam_updates",
+                    "update_ms_max")
+            log("daemon read: " + " ".join(f"{k}={status.get(k, '?')}" for k in keys) +
+                f" (host fed {self.replay_fed.get('bytes', '?') if hasattr(self, 'replay_fed') else '?'} B,"
+                f" player sent {player.get('sent', '?')} frames, late p50/p99 "
+                f"{player.get('late_p50_us', '?')}/{player.get('late_p99_us', '?')} us)")
         if hasattr(self, "comparison"):
             c = self.comparison
             log(f"trajectory board (doa-slamd, serial+SocketCAN, emulated A72) vs native doa-offline: "
