@@ -11,6 +11,7 @@
 // Usage: doa-board-budgets --replay DIR [--weights FILE.doaw] [--calls N] [--updates N]
 //                          [--unit instructions|ns] [--config doa-slamd.toml]
 //                          [--linear-update-m X] [--angular-update-rad X]
+//                          [--beam-step N] [--register-beam-step N]
 #include <cstdio>
 #include <cstdlib>
 #include <random>
@@ -35,14 +36,15 @@ struct Args {
   std::string unit = "ns";
   std::size_t calls = 200;
   std::size_t updates = 20;
-  doa::board::UpdateThresholds thresholds;
+  doa::board::FilterOverrides overrides;
 };
 
 int Usage(const char* why) {
   std::fprintf(stderr,
                "doa-board-budgets: %s\nusage: doa-board-budgets --replay DIR [--weights FILE] "
                "[--calls N] [--updates N] [--unit instructions|ns] [--config FILE] "
-               "[--linear-update-m X] [--angular-update-rad X]\n",
+               "[--linear-update-m X] [--angular-update-rad X] [--beam-step N] "
+               "[--register-beam-step N]\n",
                why);
   return 2;
 }
@@ -69,9 +71,13 @@ int main(int argc, char** argv) {
     } else if (key == "--updates") {
       args.updates = std::strtoul(value.c_str(), nullptr, 10);
     } else if (key == "--linear-update-m") {
-      args.thresholds.linear_update_m = std::strtod(value.c_str(), nullptr);
+      args.overrides.linear_update_m = std::strtod(value.c_str(), nullptr);
     } else if (key == "--angular-update-rad") {
-      args.thresholds.angular_update_rad = std::strtod(value.c_str(), nullptr);
+      args.overrides.angular_update_rad = std::strtod(value.c_str(), nullptr);
+    } else if (key == "--beam-step") {
+      args.overrides.matcher_beam_step = std::atoi(value.c_str());
+    } else if (key == "--register-beam-step") {
+      args.overrides.register_beam_step = std::atoi(value.c_str());
     } else {
       return Usage(("unknown argument " + key + " " + value).c_str());
     }
@@ -134,7 +140,7 @@ int main(int argc, char** argv) {
     std::printf("DOA-BOARD budgets result=fail error=\"%s\"\n", lidar.error().message.c_str());
     return 1;
   }
-  auto filter_rows = board::MeasureFilterUpdates(args.replay_dir, args.config_path, args.thresholds,
+  auto filter_rows = board::MeasureFilterUpdates(args.replay_dir, args.config_path, args.overrides,
                                                  args.updates, overhead);
   if (!filter_rows.ok()) {
     std::printf("DOA-BOARD budgets result=fail error=\"%s\"\n",

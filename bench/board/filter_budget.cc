@@ -21,7 +21,7 @@ constexpr std::size_t kWarmupUpdates = 3;
 
 Result<std::vector<BudgetRow>> MeasureFilterUpdates(const std::string& replay_dir,
                                                     const std::string& config_path,
-                                                    const UpdateThresholds& thresholds,
+                                                    const FilterOverrides& overrides,
                                                     std::size_t max_updates,
                                                     std::int64_t clock_overhead) {
   slam::FilterConfig filter;
@@ -34,9 +34,10 @@ Result<std::vector<BudgetRow>> MeasureFilterUpdates(const std::string& replay_di
     settings = config_path;
   }
   filter.worker_threads = 0;
-  if (thresholds.linear_update_m >= 0.0) filter.linear_update_m = thresholds.linear_update_m;
-  if (thresholds.angular_update_rad >= 0.0)
-    filter.angular_update_rad = thresholds.angular_update_rad;
+  if (overrides.linear_update_m >= 0.0) filter.linear_update_m = overrides.linear_update_m;
+  if (overrides.angular_update_rad >= 0.0) filter.angular_update_rad = overrides.angular_update_rad;
+  if (overrides.matcher_beam_step > 0) filter.matcher.beam_step = overrides.matcher_beam_step;
+  if (overrides.register_beam_step > 0) filter.register_beam_step = overrides.register_beam_step;
   auto reader = sim::ReplayFolderReader::Open(replay_dir);
   if (!reader.ok()) return reader.error();
   filter.laser_mount = (*reader)->laser_mount();
@@ -86,10 +87,11 @@ Result<std::vector<BudgetRow>> MeasureFilterUpdates(const std::string& replay_di
   }
   char note[256];
   std::snprintf(note, sizeof(note),
-                "%d particles, %.0f beams/scan, a=%.1f, updates every %.2f m / %.2f rad, %s",
+                "%d particles, %.0f beams/scan, beam_step %d, register_beam_step %d, a=%.1f, "
+                "updates every %.2f m / %.2f rad, %s",
                 filter.particles, static_cast<double>(beams) / static_cast<double>(updates.size()),
-                kMeasuredFactor, filter.linear_update_m, filter.angular_update_rad,
-                settings.c_str());
+                filter.matcher.beam_step, filter.register_beam_step, kMeasuredFactor,
+                filter.linear_update_m, filter.angular_update_rad, settings.c_str());
   std::vector<BudgetRow> rows;
   rows.push_back(
       {"filter update (AddReading + CompleteUpdate)", updates.Summarize(), kUpdateTarget, note});

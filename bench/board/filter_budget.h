@@ -15,11 +15,14 @@
 
 namespace doa::board {
 
-// Update thresholds that replace the config's when >= 0: the budget needs many updates from a
-// short replay, and the cost of one update does not depend on how often they happen.
-struct UpdateThresholds {
+// Settings that replace the config's when set (>= 0 / > 0). The update thresholds: the budget
+// needs many updates from a short replay, and the cost of one update does not depend on how
+// often they happen. The beam decimations: to price a configuration before shipping it.
+struct FilterOverrides {
   double linear_update_m = -1.0;
   double angular_update_rad = -1.0;
+  int matcher_beam_step = 0;
+  int register_beam_step = 0;
 };
 
 // Scans and odometry come from sim::ReplayFolderReader (the drivers' decoder and integrator,
@@ -28,7 +31,7 @@ struct UpdateThresholds {
 // updates.
 Result<std::vector<BudgetRow>> MeasureFilterUpdates(const std::string& replay_dir,
                                                     const std::string& config_path,
-                                                    const UpdateThresholds& thresholds,
+                                                    const FilterOverrides& overrides,
                                                     std::size_t max_updates,
                                                     std::int64_t clock_overhead);
 

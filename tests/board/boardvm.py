@@ -56,7 +56,8 @@ def parse_fields(line):
 
 class Board:
     def __init__(self, cache_dir, payload, workdir, smp=4, memory_mb=1024, icount_shift=None,
-                 with_serial=True, results_disk_mb=64, console_log="console.log", host_nice=0):
+                 with_serial=True, results_disk_mb=64, console_log="console.log", host_nice=0,
+                 tcg_threads="multi"):
         self.image = read_image_env(cache_dir)
         self.payload = payload
         self.workdir = workdir
@@ -66,6 +67,7 @@ class Board:
         self.with_serial = with_serial
         self.results_disk_mb = results_disk_mb
         self.host_nice = host_nice
+        self.tcg_threads = tcg_threads
         self.host_nice_applied = 0
         self.console_log_path = os.path.join(workdir, console_log)
         self.proc = None
@@ -89,6 +91,7 @@ class Board:
             disk.truncate(self.results_disk_mb * 1024 * 1024)
 
         cmd = ["qemu-system-aarch64", "-M", "virt", "-cpu", "cortex-a72", "-smp", str(self.smp),
+               "-accel", f"tcg,thread={'single' if self.icount_shift is not None else self.tcg_threads}",
                "-m", str(self.memory_mb), "-nic", "none", "-display", "none", "-monitor", "none",
                "-serial", "stdio", "-no-reboot", "-kernel", self.image["KERNEL"], "-initrd", initrd,
                "-append", "console=ttyAMA0 rdinit=/init quiet loglevel=1 panic=-1",

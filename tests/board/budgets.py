@@ -37,6 +37,10 @@ def main():
     parser.add_argument("--calls", type=int, default=200)
     parser.add_argument("--updates", type=int, default=20)
     parser.add_argument("--timeout-s", type=float, default=1800.0)
+    parser.add_argument("--beam-step", type=int, default=0,
+                        help="[slam.matcher] beam_step to price instead of the config's")
+    parser.add_argument("--register-beam-step", type=int, default=0,
+                        help="[slam] register_beam_step to price instead of the config's")
     args = parser.parse_args()
     start = time.monotonic()
     deadline = start + args.timeout_s
@@ -61,6 +65,10 @@ def main():
                        f"--config /opt/doa/doa-slamd.toml "
                        f"--linear-update-m {meta.get('linear_update_m', '0.05')} "
                        f"--angular-update-rad {meta.get('angular_update_rad', '0.05')}")
+        if args.beam_step:
+            budget_args += f" --beam-step {args.beam_step}"
+        if args.register_beam_step:
+            budget_args += f" --register-beam-step {args.register_beam_step}"
         files = [f"{os.path.join(replay, name)}=/opt/doa/replay/{name}"
                  for name in ("m10p.bin", "m10p.index", "odom.candump", "meta.txt")
                  if os.path.exists(os.path.join(replay, name))]

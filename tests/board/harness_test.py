@@ -116,6 +116,13 @@ class TrajectoryCompareTest(unittest.TestCase):
         moved = trajectory_compare.shift(tested, 0.25)
         self.assertAlmostEqual(trajectory_compare.compare(moved, reference)["rmse_m"], 0.25)
 
+    def test_anchor_moves_map_poses_into_the_world_frame(self):
+        poses = [(0.0, 0.0, 0.0, 0.0), (1.0, 1.0, 0.0, 0.0)]
+        world = trajectory_compare.anchor(poses, (1.0, 2.0, math.pi / 2))
+        self.assertAlmostEqual(world[1][1], 1.0)
+        self.assertAlmostEqual(world[1][2], 3.0)
+        self.assertAlmostEqual(world[1][3], math.pi / 2)
+
     def test_yaw_difference_wraps(self):
         reference = [(0.0, 0, 0, math.pi - 0.01), (1.0, 0, 0, math.pi - 0.01)]
         tested = [(0.5, 0, 0, -math.pi + 0.01)]

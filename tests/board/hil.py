@@ -350,11 +350,11 @@ class Run:
         guest_deadline = self.deadline - 10  # keep time to compare and report
         board = boardvm.Board(self.args.cache, self.payload, os.path.join(self.work, "vm"),
                               smp=self.args.smp, memory_mb=self.args.memory_mb,
-                              host_nice=self.args.host_nice)
+                              host_nice=self.args.host_nice, tcg_threads=self.args.tcg_threads)
         with board:
             board.start()
             log(f"booting qemu-system-aarch64 -M virt -cpu cortex-a72 -smp {self.args.smp} "
-                f"(host nice {board.host_nice_applied})")
+                f"-accel tcg,thread={self.args.tcg_threads} (host nice {board.host_nice_applied})")
             while True:
                 event = board.next_event(guest_deadline)
                 if event is None:
@@ -487,6 +487,17 @@ class Run:
         if stats["rmse_m"] > self.args.tolerance_m:
             self.fail(f"board vs native trajectory RMSE {stats['rmse_m']:.3f} m > "
                       f"{self.args.tolerance_m} m")
+        # Context, not a verdict: both runs against the simulator's ground truth, anchored at its
+        # start pose (the filters start at the origin of their map frame).
+        gt_path = os.path.join(self.replay, "gt.tum")
+        start_pose = tuple(float(self.meta.get(k, 0.0)) for k in
+                           ("start_pose_x_m", "start_pose_y_m", "start_pose_yaw_rad"))
+        if os.path.isfile(gt_path):
+            truth = trajectory_compare.read_tum(gt_path)
+            stats["board_vs_gt_rmse_m"] = trajectory_compare.compare(
+                trajectory_compare.anchor(tested, start_pose), truth)["rmse_m"]
+            stats["offline_vs_gt_rmse_m"] = trajectory_compare.compare(
+                trajectory_compare.anchor(reference, start_pose), truth)["rmse_m"]
         if stats["compared"] < 0.9 * len(reference):
             self.fail(f"board trajectory covers {stats['compared']} of {len(reference)} "
                       f"reference poses (scans dropped on the board?)")
@@ -518,6 +529,9 @@ class Run:
                 f"rmse={c['rmse_m']:.4f} m max={c['max_m']:.4f} m final={c['final_m']:.4f} m "
                 f"max_yaw={c['max_yaw_deg']:.2f} deg path={c['reference_length_m']:.1f} m "
                 f"(tolerance rmse <= {self.args.tolerance_m} m)")
+            if "board_vs_gt_rmse_m" in c:
+                log(f"against the simulator's ground truth: board rmse={c['board_vs_gt_rmse_m']:.4f} m, "
+                    f"doa-offline rmse={c['offline_vs_gt_rmse_m']:.4f} m")
         elapsed = time.monotonic() - self.start
         # Emulated real time depends on host CPU: a loaded host shows up as late CAN frames.
         log(f"host: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} "
@@ -557,6 +571,8 @@ def main():
     parser.add_argument("--scan-queue", type=int, default=256,
                         help="[queues] scan_capacity on the board (shipped: 4); see README")
     parser.add_argument("--smp", type=int, default=4)
+    parser.add_argument("--tcg-threads", choices=("multi", "single"), default="multi",
+                        help="qemu TCG: one host thread per vCPU, or all vCPUs on one thread")
     parser.add_argument("--host-nice", type=int, default=-10,
                         help="nice value of qemu on the host (negative needs root; 0: normal)")
     parser.add_argument("--memory-mb", type=int, default=1024)

@@ -32,6 +32,14 @@ def shift(poses, offset_s):
     return [(t + offset_s, x, y, yaw) for t, x, y, yaw in poses]
 
 
+def anchor(poses, start):
+    """Map-frame poses (the filter starts at the origin) expressed in the world frame of a
+    ground truth that starts at `start` = (x, y, yaw): start ⊕ pose."""
+    sx, sy, syaw = start
+    c, s = math.cos(syaw), math.sin(syaw)
+    return [(t, sx + c * x - s * y, sy + s * x + c * y, _wrap(syaw + yaw)) for t, x, y, yaw in poses]
+
+
 def _wrap(angle):
     return math.atan2(math.sin(angle), math.cos(angle))
 
