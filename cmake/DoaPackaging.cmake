@@ -6,7 +6,7 @@
 # doa-slamd system user and enables the service.
 include(GNUInstallDirs)
 
-install(FILES ${PROJECT_SOURCE_DIR}/systemd/doa-slamd.service DESTINATION lib/systemd/system
+install(FILES ${PROJECT_SOURCE_DIR}/systemd/doa-slamd.service DESTINATION /lib/systemd/system
         COMPONENT daemon)
 install(FILES ${PROJECT_SOURCE_DIR}/config/doa-slamd.toml DESTINATION /etc/doa-slamd
         COMPONENT daemon)

@@ -195,10 +195,21 @@ TEST(DaemonFaults, StalledAndResumedCanStream) {
   ASSERT_TRUE(WaitForSocket(socket, std::chrono::seconds(10)));
   const std::int64_t started_ns = MonotonicNowNs();  // the replay starts within ~50 ms of this
 
-  SleepUntil(started_ns + 1'800'000'000);
-  auto during = QueryStatus(socket);
-  SleepUntil(started_ns + 3'100'000'000);
-  auto after = QueryStatus(socket);
+  // Polled through the stall [1.0 s, 2.2 s) and after it: the daemon's view may lag (TSan).
+  std::map<std::string, std::string, std::less<>> during;
+  for (std::int64_t at = started_ns + 1'300'000'000; at < started_ns + 2'300'000'000;
+       at += 100'000'000) {
+    SleepUntil(at);
+    during = QueryStatus(socket);
+    if (during["odometry"] == "silent" && Field(during, "held_scans") >= 1) break;
+  }
+  std::map<std::string, std::string, std::less<>> after;
+  for (std::int64_t at = started_ns + 2'900'000'000; at < started_ns + 3'800'000'000;
+       at += 100'000'000) {
+    SleepUntil(at);
+    after = QueryStatus(socket);
+    if (after["odometry"] == "ok" && after["state"] == "running") break;
+  }
   ASSERT_EQ(WaitForExit(pid, kRunTimeout), std::optional<int>(0));
 
   EXPECT_EQ(during["odometry"], "silent");
