@@ -138,8 +138,10 @@ Result<std::unique_ptr<ReplayFolderReader>> ReplayFolderReader::Open(const std::
   m10p::ScanAssemblerOptions decoder_options;
   auto clockwise = m.Flag("m10p_clockwise", decoder_options.geometry.clockwise);
   auto offset = m.Number("m10p_angle_offset_deg", decoder_options.geometry.angle_offset_deg);
-  auto min_range = m.Number("m10p_min_range_m", decoder_options.geometry.min_range_m);
-  auto max_range = m.Number("m10p_max_range_m", decoder_options.geometry.max_range_m);
+  auto min_range =
+      m.Number("m10p_min_range_m", static_cast<double>(decoder_options.geometry.min_range_m));
+  auto max_range =
+      m.Number("m10p_max_range_m", static_cast<double>(decoder_options.geometry.max_range_m));
   auto track = m.Number("odometry_track_width_m", 0.5);
   auto mount_x = m.Number("lidar_mount_x_m", 0.0);
   auto mount_y = m.Number("lidar_mount_y_m", 0.0);

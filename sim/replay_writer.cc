@@ -188,7 +188,7 @@ std::string FormatCarmenLaserLine(const LaserScan& scan, const Pose2D& odometry_
   std::vector<double> best_error(kCarmenBeams, 1e9);
   const double step = 2.0 * kPi / kCarmenBeams;
   for (std::uint32_t i = 0; i < scan.beam_count; ++i) {
-    const double a = NormalizeAngleRad(scan.angle_rad[i]);
+    const double a = NormalizeAngleRad(static_cast<double>(scan.angle_rad[i]));
     const double position = (a + kPi) / step;
     for (const double cell : {std::floor(position), std::ceil(position)}) {
       const int k = static_cast<int>(cell) % kCarmenBeams;

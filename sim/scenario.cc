@@ -17,7 +17,6 @@ namespace doa::sim {
 namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
-constexpr double kHuge = 1e9;
 
 std::string LineOf(const toml::node& node) { return std::to_string(node.source().begin.line); }
 
@@ -360,6 +359,10 @@ Result<Scenario> ParseScenario(const std::string& text, const std::string& path)
 }
 
 Result<Scenario> LoadScenarioFile(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    return Error{"cannot open scenario file " + path};
+  if (std::filesystem::file_size(path, ec) > (1u << 20)) return Error{path + ": larger than 1 MiB"};
   std::ifstream file(path);
   if (!file) return Error{"cannot open scenario file " + path};
   std::stringstream buffer;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -12,6 +14,7 @@ namespace doa::sim {
 namespace {
 
 constexpr double kMinSegmentLength_m = 1e-6;
+constexpr std::uintmax_t kMaxWorldFileBytes = 64u << 20;
 
 std::vector<std::string_view> SplitWords(std::string_view line) {
   std::vector<std::string_view> words;
@@ -173,6 +176,12 @@ Result<World> ParseWorld(const std::string& text, const std::string& source_name
 }
 
 Result<World> LoadWorldFile(const std::string& path) {
+  // A regular file of sane size: a device or a FIFO named by mistake must not hang the loader.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return Error{"cannot open world file " + path};
+  if (std::filesystem::file_size(path, ec) > kMaxWorldFileBytes) {
+    return Error{path + ": larger than " + std::to_string(kMaxWorldFileBytes >> 20) + " MiB"};
+  }
   std::ifstream file(path);
   if (!file) return Error{"cannot open world file " + path};
   std::stringstream buffer;

@@ -6,3 +6,5 @@ doa_test(NAME sim_test
 doa_test(NAME sim_replay_test SOURCES replay_test.cc DEPS doa::sim doa::slam doa::carmen)
 # doa-eval's ate and detection metrics (tools/eval/ate*, detection*).
 doa_test(NAME sim_eval_test SOURCES eval_metrics_test.cc DEPS doa::eval_sim)
+# libFuzzer (fuzz preset): world, scenario, labels.csv and factor.csv parsers.
+doa_fuzzer(NAME sim_text_parsers_fuzz SOURCES text_parsers_fuzz.cc DEPS doa::sim doa::eval_sim)
