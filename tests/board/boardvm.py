@@ -140,6 +140,8 @@ class Board:
                 self.kill()
                 raise BoardError("qemu did not connect the usb-serial chardev socket") from error
             self.serial.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 1 << 16)
+            # A guest that stops reading the tty back-pressures the socket: fail, never hang.
+            self.serial.settimeout(20.0)
         return self
 
     def _read_console(self):
@@ -241,7 +243,11 @@ class Board:
                 time.sleep(due - now)
             else:
                 max_late_s = max(max_late_s, now - due)
-            self.serial.sendall(chunk)
+            try:
+                self.serial.sendall(chunk)
+            except (socket.timeout, OSError) as error:
+                raise BoardError(f"the guest stopped reading /dev/ttyUSB0 after {sent} bytes "
+                                 f"({error})") from error
             sent += len(chunk)
         return sent, max_late_s
 

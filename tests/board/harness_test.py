@@ -61,6 +61,34 @@ class ScheduleTest(unittest.TestCase):
         self.assertAlmostEqual(chunks[-1][0], 1.0)
 
 
+class TruncateReplayTest(unittest.TestCase):
+    def test_every_file_is_cut_at_the_same_stamp(self):
+        origin = 1_700_000_000_000_000_000
+        with tempfile.TemporaryDirectory() as src, tempfile.TemporaryDirectory() as dst:
+            def write(name, text):
+                with open(os.path.join(src, name), "w", encoding="utf-8") as handle:
+                    handle.write(text)
+            write("meta.txt", f"# header\ntime_origin_ns={origin}\nscans=3\n")
+            with open(os.path.join(src, "m10p.bin"), "wb") as handle:
+                handle.write(bytes(30))
+            write("m10p.index", f"# offset_bytes stamp_ns\n0 {origin + 500_000_000}\n"
+                                f"10 {origin + 900_000_000}\n20 {origin + 1_500_000_000}\n")
+            write("odom.candump", "(1700000000.100000) can0 311#00\n"
+                                  "(1700000001.200000) can0 311#01\n")
+            write("gt.tum", "# t x y\n1700000000.5 0 0 0 0 0 0 1\n1700000001.5 1 0 0 0 0 0 1\n")
+            write("labels.csv", "stamp_s,degenerate,eigen_ratio\n1700000000.9,0,0.5\n"
+                                "1700000001.1,1,0.01\n")
+            meta = hil.truncate_replay(src, dst, 1.0)
+            self.assertEqual(meta["duration_s"], "1.000000000")
+            with open(os.path.join(dst, "m10p.bin"), "rb") as handle:
+                self.assertEqual(len(handle.read()), 20)  # the third packet starts at byte 20
+            self.assertEqual(len(hil.read_index(os.path.join(dst, "m10p.index"))), 2)
+            for name, kept in (("odom.candump", 1), ("gt.tum", 2), ("labels.csv", 2)):
+                with open(os.path.join(dst, name), encoding="utf-8") as handle:
+                    self.assertEqual(len(handle.read().splitlines()), kept, name)
+            self.assertEqual(hil.read_meta(os.path.join(dst, "meta.txt"))["scans"], "3")
+
+
 class ConfigTest(unittest.TestCase):
     SHIPPED = ("# top\n[lidar]\n# Default: \"serial\"\nsource = \"serial\"\n"
                "device = \"/dev/lidar\"   # udev name\n[odometry]\nsource = \"socketcan\"\n"

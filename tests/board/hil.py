@@ -5,7 +5,8 @@ One boot of qemu-system-aarch64 -M virt -cpu cortex-a72 -smp 4 runs, in order:
   probe   doa-board-can-probe (vcan0, kernel filters + SO_TIMESTAMPNS) and doa-board-serial-probe
           (libserialport on /dev/ttyUSB0 at 500000 8N1; the host sends seeded random bytes at the
           500000-baud wire rate and checks count and CRC-32);
-  gtest   the cross-built SocketCAN unit tests, which skip natively (no AF_CAN on this machine);
+  gtest   the cross-built unit tests that skip natively: SocketCAN (no AF_CAN on this machine)
+          and the live libserialport case (libserialport cannot open a pty), fed by the host;
   hil     doa-slamd with its shipped config (device names, the simulated robot's calibration and
           queue depths changed; README.md says why) reads the replay's M10P bytes, which the host
           feeds through the emulated FTDI adapter paced by m10p.index, and its 0x311/0x221 frames,
@@ -72,15 +73,6 @@ def read_index(path):
     if not packets:
         raise Failure(f"{path}: no packets")
     return packets
-
-
-def first_candump_ns(path):
-    with open(path, encoding="utf-8") as handle:
-        for line in handle:
-            match = re.match(r"\s*\((\d+)\.(\d{6})\)", line)
-            if match:
-                return int(match.group(1)) * 1_000_000_000 + int(match.group(2)) * 1000
-    raise Failure(f"{path}: no frames")
 
 
 def read_meta(path):
@@ -211,7 +203,6 @@ class Run:
         self.work = os.path.abspath(args.work)
         self.results = {}
         self.failures = []
-        self.evidence = []
         self.start = time.monotonic()
         self.deadline = self.start + args.budget_s
         self.load_at_start = os.getloadavg()[0]
@@ -226,8 +217,8 @@ class Run:
             raise Failure(f"{path} missing: build the release preset first (make build)")
         return path
 
-    def cross(self, name, folder="bin"):
-        path = os.path.join(self.args.cross_build, folder, name)
+    def cross(self, name):
+        path = os.path.join(self.args.cross_build, "bin", name)
         if not os.access(path, os.X_OK):
             raise Failure(f"{path} missing: build the aarch64 preset first (make build-aarch64)")
         return path
@@ -293,11 +284,13 @@ class Run:
         with open(shipped_path, encoding="utf-8") as handle:
             shipped = handle.read()
         # The robot's config; only the device names (the adapter as the kernel names it, vcan0
-        # for can0) and the sensor calibration of the simulated robot (meta.txt) change.
+        # for can0), the sensor calibration of the simulated robot (meta.txt) and the queue
+        # depths change.
         overrides = {("lidar", "source"): '"serial"', ("lidar", "device"): '"/dev/ttyUSB0"',
                      ("odometry", "source"): '"socketcan"', ("odometry", "interface"): '"vcan0"',
-                     # Buffering only: the emulated CPU runs an update 30-100x slower than the
-                     # A72, so the queues must hold the scans and odometry that arrive meanwhile.
+                     # Buffering only: an update takes seconds on the emulated CPU (about 1 G
+                     # instructions, under a second on an A72), so the queues must hold the
+                     # scans and odometry that arrive meanwhile.
                      ("queues", "scan_capacity"): str(self.args.scan_queue),
                      ("queues", "odometry_capacity"): "16384",
                      ("sync", "odometry_ring"): "16384"}
@@ -397,8 +390,12 @@ class Run:
         result = {}
 
         def feed():
-            result["sent"], result["late"] = board.feed(
-                lidar_schedule(data, packets, packets[0][1]), time.monotonic(), self._feed_stop)
+            try:
+                result["sent"], result["late"] = board.feed(
+                    lidar_schedule(data, packets, packets[0][1]), time.monotonic(),
+                    self._feed_stop)
+            except boardvm.BoardError as error:
+                result["error"] = str(error)
 
         self._feed_thread = threading.Thread(target=feed, daemon=True)
         self._feed_thread.start()
@@ -409,9 +406,11 @@ class Run:
         if getattr(self, "_feed_thread", None) is None:
             return
         self._feed_stop.set()
-        self._feed_thread.join(timeout=10)
+        # A chunk still blocked in sendall completes once the next reader opens the tty (or times
+        # out): wait, so that two threads never write to the socket at once.
+        self._feed_thread.join(timeout=30)
         log(f"host: fed {self._feed_result.get('sent', 0)} B of m10p.bin to ttyUSB0 while "
-            f"{self._feed_test} ran")
+            f"{self._feed_test} ran {self._feed_result.get('error', '')}")
         self._feed_thread = None
 
     def feed_replay(self, board, fields):
