@@ -12,8 +12,9 @@
 //                          [--unit instructions|ns] [--config doa-slamd.toml]
 //                          [--linear-update-m X] [--angular-update-rad X]
 //                          [--beam-step N] [--register-beam-step N]
+#include <charconv>
 #include <cstdio>
-#include <cstdlib>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -38,6 +39,15 @@ struct Args {
   std::size_t updates = 20;
   doa::board::FilterOverrides overrides;
 };
+
+// A whole-string number, or nullopt (so "--calls 2x" is an error, not 2).
+template <class T>
+std::optional<T> ParseNumber(const std::string& text) {
+  T value{};
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc{} || end != text.data() + text.size()) return std::nullopt;
+  return value;
+}
 
 int Usage(const char* why) {
   std::fprintf(stderr,
@@ -66,18 +76,20 @@ int main(int argc, char** argv) {
       args.config_path = value;
     } else if (key == "--unit" && (value == "instructions" || value == "ns")) {
       args.unit = value;
-    } else if (key == "--calls") {
-      args.calls = std::strtoul(value.c_str(), nullptr, 10);
-    } else if (key == "--updates") {
-      args.updates = std::strtoul(value.c_str(), nullptr, 10);
-    } else if (key == "--linear-update-m") {
-      args.overrides.linear_update_m = std::strtod(value.c_str(), nullptr);
-    } else if (key == "--angular-update-rad") {
-      args.overrides.angular_update_rad = std::strtod(value.c_str(), nullptr);
-    } else if (key == "--beam-step") {
-      args.overrides.matcher_beam_step = std::atoi(value.c_str());
-    } else if (key == "--register-beam-step") {
-      args.overrides.register_beam_step = std::atoi(value.c_str());
+    } else if (key == "--calls" || key == "--updates") {
+      const auto n = ParseNumber<std::size_t>(value);
+      if (!n || *n == 0) return Usage((key + " needs a positive integer, got " + value).c_str());
+      (key == "--calls" ? args.calls : args.updates) = *n;
+    } else if (key == "--linear-update-m" || key == "--angular-update-rad") {
+      const auto x = ParseNumber<double>(value);
+      if (!x || *x < 0) return Usage((key + " needs a number >= 0, got " + value).c_str());
+      (key == "--linear-update-m" ? args.overrides.linear_update_m
+                                  : args.overrides.angular_update_rad) = *x;
+    } else if (key == "--beam-step" || key == "--register-beam-step") {
+      const auto n = ParseNumber<int>(value);
+      if (!n || *n < 1) return Usage((key + " needs an integer >= 1, got " + value).c_str());
+      (key == "--beam-step" ? args.overrides.matcher_beam_step
+                            : args.overrides.register_beam_step) = *n;
     } else {
       return Usage(("unknown argument " + key + " " + value).c_str());
     }
