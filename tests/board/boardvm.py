@@ -10,9 +10,11 @@ Channels (host side):
   results  a raw virtio-blk disk; the guest init writes /out to it as a tar before powering off.
 """
 
+import ctypes
 import os
 import queue
 import shlex
+import signal
 import socket
 import subprocess
 import tarfile
@@ -117,6 +119,11 @@ class Board:
         nice = self.host_nice
 
         def lower_nice():
+            # qemu must not outlive the harness (a `timeout` kill, a crash): PR_SET_PDEATHSIG.
+            try:
+                ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)
+            except (OSError, AttributeError):
+                pass
             if nice:
                 try:
                     os.nice(nice)

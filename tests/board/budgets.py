@@ -11,7 +11,7 @@ is global, so instructions other vCPUs execute would land in the measured interv
 import argparse
 import os
 import shutil
-import subprocess
+import signal
 import sys
 import time
 
@@ -42,6 +42,7 @@ def main():
     parser.add_argument("--register-beam-step", type=int, default=0,
                         help="[slam] register_beam_step to price instead of the config's")
     args = parser.parse_args()
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit("board: stopped by SIGTERM"))
     start = time.monotonic()
     deadline = start + args.timeout_s
     work = os.path.abspath(args.work)

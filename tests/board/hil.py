@@ -20,6 +20,7 @@ import os
 import random
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import threading
@@ -581,6 +582,8 @@ def main():
     unknown = set(args.steps) - {"probe", "gtest", "hil"}
     if unknown:
         parser.error(f"unknown steps {sorted(unknown)}")
+    # `timeout` (run-board-test) stops the stage with SIGTERM: unwind, so the board is killed.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit("board: stopped by SIGTERM"))
     run_ = Run(args)
     try:
         run_.prepare()
