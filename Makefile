@@ -11,11 +11,12 @@ export CCACHE_BASEDIR := $(CURDIR)
 export CCACHE_NOHASHDIR := true
 
 .PHONY: help deps demo test test-native test-aarch64 test-fuzz test-board board-budgets test-asan test-tsan \
-        test-sanitizers build build-aarch64 bench fuzz format format-check tidy package train clean
+        test-sanitizers build cross bench fuzz format format-check tidy package train clean
 
 help:
 	@echo "make demo          install deps, build, run the demo (simulated corridor + office, ATE table)"
 	@echo "make test          install deps, build native + aarch64, run every test (native, qemu, fuzz smoke, board)"
+	@echo "make cross         install deps, cross-build for the Cortex-A72 (build/aarch64)"
 	@echo "make bench         run the benchmarks (native release build)"
 	@echo "make board-budgets instruction counts per call on the emulated Cortex-A72 (qemu -icount)"
 	@echo "make test-asan     tests under AddressSanitizer + UBSan;  make test-tsan: under ThreadSanitizer"
@@ -39,7 +40,7 @@ build-%: configure-%
 build: deps
 	@$(STAGE) build-release $(MAKE) --no-print-directory build-release
 
-build-aarch64: deps
+cross: deps
 	@$(STAGE) build-aarch64 $(MAKE) --no-print-directory build-aarch64
 
 # --- the two set-up commands ------------------------------------------------------------------
