@@ -21,18 +21,20 @@ namespace doa::train {
 
 // How the filter runs in training and in the evaluation table: FilterConfig's GMapping defaults,
 // the scenario's update thresholds (EvaluationHints: 0.05 m / 0.05 rad, the paper's 170 ms
-// period at 0.3 m/s), the lidar mount, and beam decimation (the M10P's 1667 beams are ~9× an
-// Intel-log scan; every 8th beam keeps the real logs' density and makes training affordable).
+// period at 0.3 m/s), the lidar mount, and beam decimation. The evaluation uses the scenario's
+// hint (every 4th beam matched, every beam registered — what tools/report/run-evaluation and
+// doa-offline use); training defaults to every 8th beam for both, about an Intel-log scan's
+// density, which makes an update ~2x cheaper (nn/train/README.md, "Filter settings").
 struct FilterSettings {
-  int beam_step = 8;           // MatcherConfig::beam_step
-  int register_beam_step = 8;  // FilterConfig::register_beam_step
+  int beam_step = 0;           // MatcherConfig::beam_step; 0: the scenario's evaluation hint
+  int register_beam_step = 1;  // FilterConfig::register_beam_step
 };
 slam::FilterConfig SimulationFilterConfig(const sim::Scenario& scenario,
                                           const FilterSettings& settings);
 
 struct EnvironmentOptions {
   std::string scenario;  // a name in sim/scenarios or a .toml path
-  FilterSettings filter;
+  FilterSettings filter{8, 8};
   RewardConfig reward;
   int episode_steps = 200;  // the paper's 200 time steps
   float input_scale_per_m = 10.0F;

@@ -34,6 +34,7 @@ std::string TrainUsage() {
   --beam-step K            matcher and map beam decimation (default 8)
   --input-scale X          network input per metre (default 10)
   --checkpoint-every N     iterations between checkpoints (default 5)
+  --max-iterations N       stop with a checkpoint after N iterations (resume later)
   --quiet                  no progress lines
 )";
 }

@@ -12,6 +12,7 @@
 
 #include "common/atomic_file.h"
 #include "common/monotonic_clock.h"
+#include "common/source_paths.h"
 #include "nn/torch_model/doa_torch_model.h"
 #include "nn/train/recorded_states.h"
 #include "nn/train/rollout.h"
@@ -180,7 +181,7 @@ void ConfigureFreezing(DoaNet& net, const StageConfig& stage) {
 }
 
 void PlotCurves(const std::string& run_dir) {
-  const std::string script = std::string(DOA_SOURCE_DIR) + "/nn/train/plot_training.py";
+  const std::string script = std::string(doa::SourceDirectory()) + "/nn/train/plot_training.py";
   const std::string command =
       fmt::format("/usr/bin/python3 '{}' '{}' > /dev/null 2>&1", script, run_dir);
   if (std::system(command.c_str()) != 0) {
@@ -246,6 +247,7 @@ Status Train(const TrainConfig& config) {
 
   const std::int64_t start_ns = MonotonicNowNs();
   int episodes_this_process = 0;
+  int iterations_this_process = 0;
   std::vector<double> recent_returns;
   const bool resumed_mid_stage = config.resume && state.episode_in_stage > 0;
   for (; state.stage < static_cast<int>(config.stages.size()); ++state.stage) {
@@ -321,7 +323,9 @@ Status Train(const TrainConfig& config) {
                      sigma, stats.approx_kl, stats.explained_variance, FormatDuration(eta).c_str());
       }
       const bool stage_done = state.episode_in_stage >= stage.episodes;
-      if (state.iteration % config.checkpoint_every == 0 || stage_done) {
+      const bool stop =
+          config.max_iterations > 0 && ++iterations_this_process >= config.max_iterations;
+      if (state.iteration % config.checkpoint_every == 0 || stage_done || stop) {
         RunState saved = state;
         saved.wall_s = wall_s;
         if (stage_done) {
@@ -334,8 +338,9 @@ Status Train(const TrainConfig& config) {
         if (Status s = WriteFileAtomically(checkpoint + "/state.txt", StateText(saved)); !s.ok()) {
           return s;
         }
-        PlotCurves(config.run_dir);
+        if (config.plot) PlotCurves(config.run_dir);
       }
+      if (stop) return Status::Ok();
     }
     state.episode_in_stage = 0;
   }
@@ -370,7 +375,7 @@ Status Train(const TrainConfig& config) {
   if (Status s = WriteRecordedStates(config.run_dir + "/final/states.bin", states); !s.ok()) {
     return s;
   }
-  PlotCurves(config.run_dir);
+  if (config.plot) PlotCurves(config.run_dir);
   return Status::Ok();
 }
 

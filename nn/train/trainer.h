@@ -39,7 +39,11 @@ struct TrainConfig {
   bool separate_critic = false;  // ablation E6: the critic has its own backbone
   int checkpoint_every = 5;      // iterations
   bool resume = false;
+  // Stop (with a checkpoint) after this many iterations in this process; 0 = run to the end.
+  // Lets a long run be done in pieces with --resume.
+  int max_iterations = 0;
   bool quiet = false;
+  bool plot = true;  // draw reward-curve.png at checkpoints (python3-matplotlib)
 };
 
 // The paper's default: stage 1 in train-warehouse, stage 2 in the corridors with the backbone

@@ -1,0 +1,107 @@
+#include "nn/train/reward.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+namespace doa::train {
+namespace {
+
+// A 30-particle update whose p_z are given, with outcome poses and scores.
+struct Fixture {
+  std::vector<slam::ParticleRecord> records;
+  std::vector<Pose2D> chosen;
+  std::vector<double> weights;
+  slam::UpdateRecord update;
+  slam::UpdateOutcome outcome;
+
+  Fixture(const Pose2D& matched, const Pose2D& kept, double mean_score, std::uint32_t beams,
+          double neff) {
+    records.assign(30, {});
+    for (auto& r : records) r.matched_pose = matched;
+    chosen.assign(30, kept);
+    weights.assign(30, 1.0 / 30.0);
+    update.particles = records;
+    update.beams_used = beams;
+    outcome.chosen_poses = chosen;
+    outcome.weights = weights;
+    outcome.mean_score = mean_score;
+    outcome.neff = neff;
+  }
+};
+
+TEST(RewardTest, PaperTermsAreNormalisedAndWeightedAsEquation15) {
+  Fixture f({1.0, 2.0, 0.0}, {1.0, 2.0, 0.0}, 150.0, 200, 15.0);
+  RewardConfig config;  // paper
+  const RewardTerms t = ComputeReward(config, f.update, f.outcome, 0.6, 0.2, nullptr);
+  EXPECT_DOUBLE_EQ(t.variance_m2, 0.0);
+  EXPECT_DOUBLE_EQ(t.covariance, 0.3);             // exp(0)
+  EXPECT_DOUBLE_EQ(t.score, 0.3 * 150.0 / 200.0);  // score / beams
+  EXPECT_DOUBLE_EQ(t.neff, 0.2 * 0.5);             // Neff / N
+  EXPECT_NEAR(t.smoothness, -0.2 * 0.16, 1e-12);   // (0.6 − 0.2)²
+  EXPECT_DOUBLE_EQ(t.gain, 0.0);
+  EXPECT_DOUBLE_EQ(t.action, 0.0);
+  EXPECT_NEAR(t.total, t.covariance + t.score + t.neff + t.smoothness, 1e-12);
+}
+
+TEST(RewardTest, CovarianceTermUsesTheDocumentedLengthUnit) {
+  Fixture f({0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, 0.0, 100, 30.0);
+  // Half the particles 0.1 m left, half 0.1 m right: σx² = 0.01 m² = 1 unit² at 0.1 m.
+  for (std::size_t i = 0; i < f.chosen.size(); ++i) f.chosen[i].x_m = i % 2 == 0 ? 0.1 : -0.1;
+  RewardConfig config;
+  const RewardTerms t = ComputeReward(config, f.update, f.outcome, 0.0, 0.0, nullptr);
+  EXPECT_NEAR(t.variance_m2, 0.01, 1e-12);
+  EXPECT_NEAR(t.covariance, 0.3 * std::exp(-1.0 / 3.0), 1e-12);
+}
+
+TEST(RewardTest, PrivilegedGainRewardsMovingTowardTheTruthAndChargesTheAction) {
+  // p_z 0.1 m ahead of the truth, the kept pose 0.02 m ahead: Δ = 0.08 m of improvement.
+  Fixture f({1.1, 0.0, 0.0}, {1.02, 0.0, 0.0}, 80.0, 100, 30.0);
+  GroundTruth truth;
+  truth.true_pose = {1.0, 0.0, 0.0};
+  RewardConfig config;
+  config.kind = RewardKind::kPrivileged;
+  const RewardTerms t = ComputeReward(config, f.update, f.outcome, 0.8, 0.8, &truth);
+  EXPECT_NEAR(t.error_gain_m, 0.08, 1e-12);
+  EXPECT_NEAR(t.matched_error_m, 0.1, 1e-12);
+  EXPECT_NEAR(t.chosen_error_m, 0.02, 1e-12);
+  EXPECT_NEAR(t.gain, 0.5 + 0.5 * std::tanh(0.08 / 0.01), 1e-12);
+  EXPECT_NEAR(t.action, -0.05 * 0.8, 1e-12);
+  // Moving away from the truth costs: below the neutral 0.5.
+  Fixture worse({1.02, 0.0, 0.0}, {1.1, 0.0, 0.0}, 80.0, 100, 30.0);
+  EXPECT_LT(ComputeReward(config, worse.update, worse.outcome, 0.8, 0.8, &truth).gain, 0.5);
+  // Nothing changed: exactly neutral.
+  Fixture same({1.1, 0.0, 0.0}, {1.1, 0.0, 0.0}, 80.0, 100, 30.0);
+  EXPECT_DOUBLE_EQ(ComputeReward(config, same.update, same.outcome, 0.0, 0.0, &truth).gain, 0.5);
+}
+
+TEST(RewardTest, WorldFromOdomIsAppliedBeforeComparingWithTheTruth) {
+  Fixture f({1.0, 0.0, 0.0}, {1.0, 0.0, 0.0}, 80.0, 100, 30.0);
+  GroundTruth truth;
+  truth.world_from_odom = {10.0, 5.0, std::numbers::pi / 2};  // odom (1, 0) → world (10, 6)
+  truth.true_pose = {10.0, 6.0, std::numbers::pi / 2};
+  RewardConfig config;
+  config.kind = RewardKind::kPrivileged;
+  const RewardTerms t = ComputeReward(config, f.update, f.outcome, 0.0, 0.0, &truth);
+  EXPECT_NEAR(t.chosen_error_m, 0.0, 1e-12);
+}
+
+TEST(RewardTest, ConfigValidationNamesTheField) {
+  RewardConfig config;
+  EXPECT_TRUE(ValidateRewardConfig(config).ok());
+  config.gain_scale_m = 0.0;
+  const Status s = ValidateRewardConfig(config);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("gain_scale_m"), std::string::npos) << s.error().message;
+  config = {};
+  config.beta_score = -1.0;
+  EXPECT_NE(ValidateRewardConfig(config).error().message.find("beta_score"), std::string::npos);
+  EXPECT_TRUE(ParseRewardKind("paper").ok());
+  EXPECT_EQ(*ParseRewardKind("privileged"), RewardKind::kPrivileged);
+  EXPECT_FALSE(ParseRewardKind("gt").ok());
+}
+
+}  // namespace
+}  // namespace doa::train

@@ -1,0 +1,157 @@
+// The trainer end to end on the tiny room (CI-sized): a few PPO iterations must raise the
+// return of the deterministic policy above the random initial network's, the run must be
+// reproducible, and the export must pass the engines' parity check on the recorded states.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "nn/torch_model/doa_torch_model.h"
+#include "nn/train/export.h"
+#include "nn/train/rollout.h"
+#include "nn/train/train_options.h"
+#include "nn/train/trainer.h"
+#include "tests/train/tiny_scenario.h"
+
+namespace doa::train {
+namespace {
+
+TrainConfig TinyConfig(const std::string& run_dir, const std::string& scenario) {
+  TrainConfig c;
+  c.run_dir = run_dir;
+  c.seed = 3;
+  c.workers = 2;
+  c.episodes_per_iteration = 2;
+  c.environment.episode_steps = 20;
+  c.environment.filter = {1, 1};
+  // A clear signal for a short run: every unit of a costs 0.3 per step.
+  c.environment.reward.kind = RewardKind::kPrivileged;
+  c.environment.reward.action_cost = 0.3;
+  c.ppo.minibatch = 40;
+  c.exploration = {0.8, 0.5};
+  StageConfig stage;
+  stage.name = "tiny";
+  stage.scenarios = {scenario};
+  stage.episodes = 12;
+  c.stages = {stage};
+  c.checkpoint_every = 4;
+  c.quiet = true;
+  c.plot = false;
+  return c;
+}
+
+// Mean return of the deterministic policy over fixed evaluation episodes.
+double EvaluateReturn(const nn::NetworkWeights& weights, const TrainConfig& config) {
+  RolloutPool pool(2, config.environment);
+  std::vector<EpisodeTask> tasks;
+  for (int i = 0; i < 4; ++i) {
+    EpisodeTask t;
+    t.index = 500 + i;
+    t.scenario = config.stages[0].scenarios[0];
+    t.spec = {static_cast<std::uint64_t>(900 + i), static_cast<std::uint64_t>(77 + i), 0.2 * i};
+    t.deterministic = true;
+    tasks.push_back(t);
+  }
+  auto records = pool.Run(weights, tasks);
+  EXPECT_TRUE(records.ok()) << records.error().message;
+  double sum = 0.0;
+  for (const EpisodeRecord& r : *records) sum += r.Return();
+  return sum / static_cast<double>(tasks.size());
+}
+
+std::string RunDir(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("doa-train-smoke-" + std::to_string(getpid()) + "-" + name))
+      .string();
+}
+
+TEST(TrainSmokeTest, PpoImprovesTheReturnAndTheExportPassesParity) {
+  const std::string scenario = testing::WriteTinyScenario("smoke");
+  const TrainConfig config = TinyConfig(RunDir("a"), scenario);
+  torch::set_num_threads(1);
+  torch::manual_seed(config.seed);
+  nn::DoaNet initial;  // what Train starts from: the same seed, the same construction
+  const double before = EvaluateReturn(nn::ToNetworkWeights(*initial), config);
+
+  ASSERT_TRUE(Train(config).ok());
+  nn::DoaNet trained;
+  torch::load(trained, config.run_dir + "/final/model.pt");
+  const double after = EvaluateReturn(nn::ToNetworkWeights(*trained), config);
+  std::printf("deterministic return over 20 steps: initial %.3f, after 12 episodes %.3f\n", before,
+              after);
+  EXPECT_GT(after, before + 0.5);
+
+  auto states = ReadRecordedStates(config.run_dir + "/final/states.bin");
+  ASSERT_TRUE(states.ok()) << states.error().message;
+  ASSERT_GE(states->size(), 20U);
+  auto exported = ExportPolicy(*trained, *states, config.environment.input_scale_per_m,
+                               config.run_dir + "/export");
+  ASSERT_TRUE(exported.ok()) << exported.error().message;
+  std::printf("%s\n%s\n", FormatParity(exported->float_parity).c_str(),
+              FormatParity(exported->f16_parity).c_str());
+  EXPECT_TRUE(exported->float_parity.ok);
+  EXPECT_LE(exported->float_parity.max_float_optimized, kFloatParityBudget);
+  EXPECT_LE(exported->float_parity.max_fixed, kFixedParityBudget);
+  std::filesystem::remove_all(config.run_dir);
+}
+
+TEST(TrainSmokeTest, ResumingFromACheckpointReproducesTheUninterruptedRun) {
+  const std::string scenario = testing::WriteTinyScenario("resume");
+  TrainConfig whole = TinyConfig(RunDir("whole"), scenario);
+  whole.stages[0].episodes = 6;
+  ASSERT_TRUE(Train(whole).ok());
+  // The same run stopped after 2 iterations (4 episodes, at a checkpoint) and resumed.
+  TrainConfig part = whole;
+  part.run_dir = RunDir("parts");
+  part.checkpoint_every = 2;
+  part.max_iterations = 2;
+  ASSERT_TRUE(Train(part).ok());
+  EXPECT_FALSE(std::filesystem::exists(part.run_dir + "/final/model.pt"));
+  TrainConfig rest = part;
+  rest.max_iterations = 0;
+  rest.resume = true;
+  ASSERT_TRUE(Train(rest).ok());
+  nn::DoaNet a, b;
+  torch::load(a, whole.run_dir + "/final/model.pt");
+  torch::load(b, part.run_dir + "/final/model.pt");
+  const auto pa = a->parameters();
+  const auto pb = b->parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "parameter " << i;
+  }
+  std::filesystem::remove_all(whole.run_dir);
+  std::filesystem::remove_all(part.run_dir);
+}
+
+TEST(TrainSmokeTest, AblationPresetsChangeTheStages) {
+  auto e1 = ParseTrainCommand({"--run-dir", "x"});
+  ASSERT_TRUE(e1.ok()) << e1.error().message;
+  ASSERT_EQ(e1->config.stages.size(), 2U);
+  EXPECT_EQ(e1->config.stages[0].scenarios, std::vector<std::string>{"train-warehouse"});
+  EXPECT_TRUE(e1->config.stages[1].freeze_backbone);
+  EXPECT_EQ(e1->config.stages[0].episodes + e1->config.stages[1].episodes, 1000);
+  EXPECT_DOUBLE_EQ(e1->config.ppo.learning_rate, 0.002);
+  EXPECT_DOUBLE_EQ(e1->config.ppo.gamma, 0.98);
+  EXPECT_EQ(e1->config.ppo.epochs, 5);
+  auto e4 = ParseTrainCommand({"--run-dir", "x", "--ablation", "E4"});
+  ASSERT_TRUE(e4.ok());
+  EXPECT_EQ(e4->config.stages.size(), 1U);
+  EXPECT_FALSE(e4->config.ppo.use_critic);
+  EXPECT_FALSE(e4->config.stages[0].freeze_backbone);
+  auto e5 = ParseTrainCommand({"--run-dir", "x", "--ablation", "E5"});
+  ASSERT_TRUE(e5.ok());
+  EXPECT_TRUE(e5->config.stages[1].freeze_neck);
+  auto e6 = ParseTrainCommand({"--run-dir", "x", "--ablation", "E6"});
+  ASSERT_TRUE(e6.ok());
+  EXPECT_TRUE(e6->config.separate_critic);
+  auto bad = ParseTrainCommand({"--run-dir", "x", "--ablation", "E9"});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("E1..E6"), std::string::npos);
+  EXPECT_FALSE(ParseTrainCommand({"--run-dir", "x", "--gamma", "1.5"}).ok());
+  EXPECT_FALSE(ParseTrainCommand({"--lr", "0.1"}).ok());  // no --run-dir
+}
+
+}  // namespace
+}  // namespace doa::train

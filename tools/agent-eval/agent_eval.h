@@ -1,0 +1,57 @@
+// The evaluation table of the DOA agent (issue 7): every degeneracy source through the same
+// filter on the evaluation scenarios, which training never saw. Per scenario and seed the
+// simulator runs once (frames kept in memory), then each method runs the filter over the same
+// frames: ATE RMSE and max |x|, |y| with a shared start (tools/eval/ate_metric.h), and the
+// detection success ratio, a > 0.75 against the ground-truth labels (tools/eval/
+// detection_metric.h). The filter settings are the trainer's (nn/train/environment.h).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/result.h"
+#include "nn/train/environment.h"
+
+namespace doa::agent_eval {
+
+// off | hessian | network | network-fixed | oracle
+std::vector<std::string> AllMethods();
+
+struct EvalOptions {
+  std::vector<std::string> scenarios;
+  // Simulator seeds per scenario; 0 means the scenario's own seed.
+  std::vector<std::uint64_t> seeds = {0};
+  std::vector<std::string> methods = AllMethods();
+  std::string weights_path;  // for network / network-fixed
+  train::FilterSettings filter;
+  std::uint64_t filter_seed = 42;
+  double detection_threshold = 0.75;
+  double oracle_factor = 0.9;
+  int threads = 2;  // methods of one scenario run in parallel
+  bool progress = true;
+};
+
+struct MethodResult {
+  std::string scenario;
+  std::uint64_t seed = 0;
+  std::string method;
+  double ate_rmse_m = 0.0;
+  double max_x_m = 0.0;
+  double max_y_m = 0.0;
+  double detection_ratio = 0.0;  // over the updates with a matched label
+  double mean_a = 0.0;
+  double degenerate_fraction = 0.0;  // of the updates
+  std::uint64_t updates = 0;
+  double fused_per_update = 0.0;  // particles that kept p_c, mean per update
+  double ms_per_update = 0.0;
+};
+
+Result<std::vector<MethodResult>> RunEvaluation(const EvalOptions& options);
+
+// Markdown: one table per seed with the methods as column groups, then the reductions
+// relative to `off`; and a CSV with one row per result.
+std::string FormatTables(const std::vector<MethodResult>& results);
+std::string FormatCsv(const std::vector<MethodResult>& results);
+
+}  // namespace doa::agent_eval
