@@ -165,6 +165,8 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
       s = ParseNumber(flag, v, t.environment.input_scale_per_m);
     else if (flag == "--checkpoint-every")
       s = ParseNumber(flag, v, t.checkpoint_every);
+    else if (flag == "--max-iterations")
+      s = ParseNumber(flag, v, t.max_iterations);
     else
       return Error{fmt::format("unknown option {}", flag)};
     if (!s.ok()) return s.error();
@@ -183,6 +185,7 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
     return Error{"--sigma-start and --sigma-end must be > 0"};
   }
   if (t.checkpoint_every < 1) return Error{"--checkpoint-every must be >= 1"};
+  if (t.max_iterations < 0) return Error{"--max-iterations must be >= 0"};
   if (Status s = ValidateRewardConfig(t.environment.reward); !s.ok()) return s.error();
 
   std::vector<StageConfig> stages = TransferStages(stage1, stage2);

@@ -150,6 +150,10 @@ TEST(TrainSmokeTest, AblationPresetsChangeTheStages) {
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("E1..E6"), std::string::npos);
   EXPECT_FALSE(ParseTrainCommand({"--run-dir", "x", "--gamma", "1.5"}).ok());
+  auto limited = ParseTrainCommand({"--run-dir", "x", "--max-iterations", "3"});
+  ASSERT_TRUE(limited.ok()) << limited.error().message;
+  EXPECT_EQ(limited->config.max_iterations, 3);
+  EXPECT_FALSE(ParseTrainCommand({"--run-dir", "x", "--max-iterations", "-1"}).ok());
   EXPECT_FALSE(ParseTrainCommand({"--lr", "0.1"}).ok());  // no --run-dir
 }
 
