@@ -16,8 +16,10 @@ option(DOA_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 option(DOA_BUILD_TRAINER "Build the libtorch PPO trainer and golden generator (native only)" ON)
 option(DOA_BUILD_FUZZERS "Build the libFuzzer targets (needs clang; the fuzz preset)" OFF)
 
-# Where the read-only team inputs live (datasets, protocols); tests skip when absent.
-set(DOA_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH "Path to the shared inputs")
+# No fused multiply-add contraction: GCC contracts a*b + c into one FMA by default in C++ on
+# aarch64 but not on x86-64, which would make the filter's float arithmetic (slam/score_kernel.h)
+# and the float network differ between the host and the board.
+add_compile_options(-ffp-contract=off)
 
 include(DoaWarnings)
 include(DoaTargets)

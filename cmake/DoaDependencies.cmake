@@ -30,6 +30,6 @@ if(DOA_BUILD_TRAINER AND NOT CMAKE_CROSSCOMPILING)
   endif()
 endif()
 
-# Where the shared inputs are, for tests and benchmarks that skip without them.
-add_compile_definitions(DOA_SHARED_DIR="${DOA_SHARED_DIR}"
-                        DOA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# The checkout's path is compiled into common/source_paths.cc only (doa::SourceDirectory()), not
+# defined for every file: object files then do not depend on where the clone is, and ccache
+# reuses them across clones (CI builds a fresh clone each time).

@@ -13,6 +13,8 @@
 #include <set>
 #include <sstream>
 
+#include "common/source_paths.h"
+
 namespace doa::sim {
 namespace {
 
@@ -372,7 +374,7 @@ Result<Scenario> LoadScenarioFile(const std::string& path) {
 
 std::string ScenarioDirectory() {
   if (const char* dir = std::getenv("DOA_SCENARIO_DIR"); dir != nullptr && *dir != '\0') return dir;
-  return std::string(DOA_SOURCE_DIR) + "/sim/scenarios";
+  return std::string(doa::SourceDirectory()) + "/sim/scenarios";
 }
 
 std::vector<std::string> ListScenarios() {

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "common/source_paths.h"
 #include "nn/engine/calibrate.h"
 #include "nn/engine/fixed_engine.h"
 #include "nn/engine/float_engine.h"
@@ -38,7 +39,7 @@ struct Fixture {
     }
     // The golden weights when the source tree is there, else the same kind of random weights.
     Result<std::unique_ptr<NetworkWeights>> golden =
-        ReadNetworkFile(std::string(DOA_SOURCE_DIR) + "/tests/nn/data/golden.doaw");
+        ReadNetworkFile(std::string(doa::SourceDirectory()) + "/tests/nn/data/golden.doaw");
     if (golden) {
       weights = std::move(*golden);
     } else {

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "common/source_paths.h"
 #include "nn/engine/fixed_engine.h"
 #include "nn/engine/float_engine.h"
 #include "nn/engine/quantize.h"
@@ -21,7 +22,8 @@ int main(int argc, char** argv) {
   }
   const std::string engine = argv[1];
   const int n = std::atoi(argv[2]);
-  auto weights = ReadNetworkFile(std::string(DOA_SOURCE_DIR) + "/tests/nn/data/golden.doaw");
+  auto weights =
+      ReadNetworkFile(std::string(doa::SourceDirectory()) + "/tests/nn/data/golden.doaw");
   if (!weights) {
     std::fprintf(stderr, "%s\n", weights.error().message.c_str());
     return 1;

@@ -11,12 +11,13 @@
 #include <map>
 #include <sstream>
 
+#include "common/source_paths.h"
 #include "temp_dir.h"
 
 namespace doa::daemon::testing {
 namespace {
 
-const std::string kScript = std::string(DOA_SOURCE_DIR) + "/firmware/apply-firmware";
+const std::string kScript = std::string(doa::SourceDirectory()) + "/firmware/apply-firmware";
 
 struct ScriptRun {
   int exit_code = -1;

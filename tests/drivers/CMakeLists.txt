@@ -15,7 +15,7 @@ doa_test(NAME m10p_sources_test
 doa_test(NAME can_odom_sources_test
   SOURCES can_sources_test.cc
   DEPS doa::can_odom_io Threads::Threads)
-doa_test(NAME inspect_test SOURCES inspect_test.cc DEPS doa::inspect)
+doa_test(NAME inspect_test SOURCES inspect_test.cc DEPS doa::inspect doa::common)
 
 # The doa-inspect binary on the committed samples: the last line is the machine-readable summary.
 if(DOA_BUILD_TESTS AND TARGET doa-inspect)

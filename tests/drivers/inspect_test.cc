@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "common/source_paths.h"
 #include "drivers/m10p/m10p_index.h"
 
 namespace doa::inspect {
@@ -39,7 +40,8 @@ class InspectTest : public ::testing::Test {
 };
 
 TEST_F(InspectTest, CommittedSamplesAreWhatTheGeneratorWrites) {
-  const std::filesystem::path committed = DOA_SOURCE_DIR "/tools/inspect/samples";
+  const std::filesystem::path committed =
+      std::filesystem::path(doa::SourceDirectory()) / "tools/inspect/samples";
   if (!std::filesystem::exists(committed / "m10p.bin")) {
     GTEST_SKIP() << "source tree samples not found at " << committed;
   }

@@ -10,6 +10,7 @@
 #include <random>
 #include <utility>
 
+#include "common/source_paths.h"
 #include "nn/engine/normalize.h"
 #include "nn/weights/half.h"
 #include "nn/weights/network_file.h"
@@ -74,8 +75,8 @@ TEST(DoawTest, RoundTripsHeaderAndTensors) {
 
 TEST(DoawTest, SeedCorpusIsTheWritersOutput) {
   // tests/fuzz/corpus/nn_doaw_fuzz/small.doaw is SmallFile() serialised: keep them in step.
-  Result<DoawFile> seed =
-      ReadDoawFile(std::string(DOA_SOURCE_DIR) + "/tests/fuzz/corpus/nn_doaw_fuzz/small.doaw");
+  Result<DoawFile> seed = ReadDoawFile(std::string(doa::SourceDirectory()) +
+                                       "/tests/fuzz/corpus/nn_doaw_fuzz/small.doaw");
   ASSERT_TRUE(seed.ok()) << seed.error().message;
   EXPECT_EQ(Bytes(*seed), Bytes(SmallFile()));
 }

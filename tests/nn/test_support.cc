@@ -4,6 +4,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/source_paths.h"
+
 namespace doa::nn::testing {
 
 std::unique_ptr<NetworkWeights> RandomNetwork(std::mt19937& prng,
@@ -61,6 +63,6 @@ Result<std::vector<GoldenCase>> ReadGoldenCases(const std::string& path) {
   return cases;
 }
 
-std::string GoldenDir() { return std::string(DOA_SOURCE_DIR) + "/tests/nn/data"; }
+std::string GoldenDir() { return std::string(doa::SourceDirectory()) + "/tests/nn/data"; }
 
 }  // namespace doa::nn::testing

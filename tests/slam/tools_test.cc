@@ -8,6 +8,7 @@
 #include <fstream>
 #include <numbers>
 
+#include "common/source_paths.h"
 #include "slam/degeneracy_source.h"
 #include "slam/filter_config_toml.h"
 #include "slam/fusion.h"
@@ -86,8 +87,8 @@ anything = 1
 
 TEST(FilterConfigToml, ShippedRealLogConfigLoads) {
   FilterConfig c;
-  const Status s =
-      LoadFilterConfigFile(std::string(DOA_SOURCE_DIR) + "/tools/offline/real-logs.toml", c);
+  const Status s = LoadFilterConfigFile(
+      std::string(doa::SourceDirectory()) + "/tools/offline/real-logs.toml", c);
   ASSERT_TRUE(s.ok()) << s.error().message;
 }
 
