@@ -55,6 +55,7 @@ Status ValidateFilterConfig(const FilterConfig& c) {
       {"matcher.hessian_step_m", m.hessian_step_m, 0.0, 1.0, true},
       {"matcher.hessian_step_rad", m.hessian_step_rad, 0.0, 1.0, true},
       {"fusion_covariance_floor_m2", c.fusion_covariance_floor_m2, 0.0, 100.0, true},
+      {"fusion_score_tolerance", c.fusion_score_tolerance, 0.0, 1.0, false},
       {"worker_threads", static_cast<double>(c.worker_threads), 0, 64, false},
   };
   for (const auto& check : checks) {

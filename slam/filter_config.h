@@ -76,6 +76,13 @@ struct FilterConfig {
   // Regularisation added to both sample covariances in kCovarianceWeighted, m² (particles can
   // collapse onto one pose after resampling, which would make Σ singular).
   double fusion_covariance_floor_m2 = 1e-4;
+  // A particle keeps its fused pose p_c unless p_c scores more than this fraction below p_z:
+  // score(p_c) ≥ (1 − τ)·score(p_z). The paper keeps "the best of p_z and p_c" (Section III);
+  // with τ = 0 that is the strict comparison, which never keeps p_c in our corridors: there the
+  // matcher slides back along the walls and p_z always outscores the odometry side by 2–4 %
+  // (docs/training/fusion-acceptance.md). At a = 0 the fusion step is skipped, so GMapping's
+  // behaviour does not depend on τ.
+  double fusion_score_tolerance = 0.03;
 
   // Per-particle scan matching on a fixed pool of this many extra threads (0 = on the caller's
   // thread). Results are bit-identical for any value.

@@ -241,18 +241,23 @@ UpdateOutcome ParticleFilter::Impl::Complete(double a) {
     chosen_scores[i] = records[i].match_score;
   }
   if (a > 0.0) {
-    // Paper Section III: p_c = p_z shifted by g_c − g_z; each particle keeps the better-scoring
-    // of p_z and p_c (same score function, same beams).
+    // Paper Section III: p_c = p_z shifted by g_c − g_z; each particle keeps p_c unless it
+    // scores clearly worse than p_z (same score function, same beams; the tolerance τ is
+    // FilterConfig::fusion_score_tolerance, why it is not 0 is said there).
     out.g_c =
         FusedCentroid(config.fusion, a, records, centroids, config.fusion_covariance_floor_m2);
     const Eigen::Vector2d shift = out.g_c - centroids.g_z;
+    const double keep_ratio = 1.0 - config.fusion_score_tolerance;
     auto task = [&](std::size_t i) {
       const Pose2D candidate{records[i].matched_pose.x_m + shift.x(),
                              records[i].matched_pose.y_m + shift.y(),
                              records[i].matched_pose.yaw_rad};
       const OccupancyGrid& map = *maps[i];
       const double score = matcher.Score(map, match_beams, candidate);
-      if (score > records[i].match_score) {
+      const bool keep_fused = config.fusion_score_tolerance > 0.0
+                                  ? score >= keep_ratio * records[i].match_score
+                                  : score > records[i].match_score;
+      if (keep_fused) {
         chosen[i] = candidate;
         chosen_scores[i] = score;
         likelihoods[i] = matcher.LikelihoodAndScore(map, likelihood_beams, candidate).likelihood;

@@ -7,10 +7,12 @@
 #include <map>
 #include <sstream>
 
+#include "common/source_paths.h"
+
 namespace doa::daemon {
 namespace {
 
-const std::string kConfigDir = std::string(DOA_SOURCE_DIR) + "/config";
+const std::string kConfigDir = std::string(doa::SourceDirectory()) + "/config";
 
 std::string ReadText(const std::string& path) {
   std::ifstream file(path);
@@ -58,6 +60,7 @@ void ExpectSameFilter(const slam::FilterConfig& a, const slam::FilterConfig& b) 
   EXPECT_EQ(a.laser_mount, b.laser_mount);
   EXPECT_EQ(a.fusion, b.fusion);
   EXPECT_EQ(a.fusion_covariance_floor_m2, b.fusion_covariance_floor_m2);
+  EXPECT_EQ(a.fusion_score_tolerance, b.fusion_score_tolerance);
   EXPECT_EQ(a.worker_threads, b.worker_threads);
   EXPECT_EQ(a.keep_trajectory, b.keep_trajectory);
 }

@@ -137,9 +137,11 @@ TEST(ParticleFilter, ZeroFactorIsExactlyOff) {
   for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].pose, b[i].pose);
 }
 
-TEST(ParticleFilter, FullFactorOnlyTakesFusedPosesThatScoreBetter) {
+TEST(ParticleFilter, FullFactorTakesOnlyTheFusedOrTheMatchedPose) {
   const Drive d = MakeDrive(30);
-  ParticleFilter filter(SmallConfig(), 5);
+  FilterConfig config = SmallConfig();
+  config.fusion_score_tolerance = 0.0;  // the strict "better of the two"
+  ParticleFilter filter(config, 5);
   for (std::size_t i = 0; i < d.scans.size(); ++i) {
     if (!filter.AddReading(d.scans[i], d.odometry[i])) continue;
     const UpdateRecord& r = filter.PendingUpdate();
@@ -153,6 +155,33 @@ TEST(ParticleFilter, FullFactorOnlyTakesFusedPosesThatScoreBetter) {
       EXPECT_TRUE(out.chosen_poses[k] == z || out.chosen_poses[k] == c);
     }
   }
+}
+
+// Scores are sums of exp(−d²/σ) ≥ 0, so τ = 1 keeps every fused pose and τ = 0 with a = 0
+// keeps none: the tolerance decides between exactly these two poses.
+TEST(ParticleFilter, ScoreToleranceOneKeepsEveryFusedPose) {
+  const Drive d = MakeDrive(30);
+  FilterConfig config = SmallConfig();
+  config.fusion_score_tolerance = 1.0;
+  ParticleFilter filter(config, 5);
+  int updates_with_shift = 0;
+  for (std::size_t i = 0; i < d.scans.size(); ++i) {
+    if (!filter.AddReading(d.scans[i], d.odometry[i])) continue;
+    const UpdateRecord& r = filter.PendingUpdate();
+    std::vector<ParticleRecord> before(r.particles.begin(), r.particles.end());
+    const Eigen::Vector2d shift = 0.5 * (r.g_u - r.g_z);
+    const UpdateOutcome out = filter.CompleteUpdate(0.5);
+    if (shift.norm() == 0.0) continue;
+    ++updates_with_shift;
+    EXPECT_EQ(out.fused_chosen, before.size());
+    for (std::size_t k = 0; k < before.size(); ++k) {
+      const Pose2D& z = before[k].matched_pose;
+      EXPECT_NEAR(out.chosen_poses[k].x_m, z.x_m + shift.x(), 1e-12);
+      EXPECT_NEAR(out.chosen_poses[k].y_m, z.y_m + shift.y(), 1e-12);
+      EXPECT_EQ(out.chosen_poses[k].yaw_rad, z.yaw_rad);
+    }
+  }
+  EXPECT_GT(updates_with_shift, 3);
 }
 
 TEST(ParticleFilter, OnePosePerReadingAndBackwardStampsCounted) {
