@@ -34,7 +34,9 @@ inline constexpr int kTileSize = 1 << kTileShift;  // cells per tile side
 inline constexpr int kTileMask = kTileSize - 1;
 
 struct Tile {
-  std::array<Cell, kTileSize * kTileSize> cells{};
+  // Row-major cells, plus one guard cell (never written, always unknown) after the last row:
+  // the score kernel reads four cells from a row start (slam/score_kernel.h).
+  std::array<Cell, kTileSize * kTileSize + 1> cells{};
   std::uint32_t refs = 0;
   Tile* next_free = nullptr;
 };

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "slam/score_kernel.h"
+
 namespace doa::slam {
 
 namespace {
@@ -31,6 +33,11 @@ struct ExpTable {
 };
 
 const ExpTable kExp;
+
+// ScoreIfAbove tests the bound every this many beams (a power of two), and keeps this margin
+// below the threshold so that the rounding of the remaining additions cannot matter.
+constexpr std::uint32_t kCutoffStride = 16;
+constexpr double kCutoffMargin = 1e-6;
 
 }  // namespace
 
@@ -71,9 +78,68 @@ ScanMatcher::ScanMatcher(const MatcherConfig& config, const Pose2D& laser_mount)
       inv_sigma_(1.0 / config.sigma),
       inv_lsigma_(1.0 / config.lsigma) {}
 
-template <bool kWithLikelihood, int kFixedK>
+template <bool kWithLikelihood>
+ScoreAndLikelihood ScanMatcher::EvaluateKernel1(const OccupancyGrid& map, const BeamSet& beams,
+                                                const Pose2D& pose, double threshold) const {
+  // GMapping's defaults (kernelSize 1, the free-cell check off): the 3×3 search is
+  // internal::NearestMeanD2 (NEON on aarch64), in cell units; the rest as in Evaluate below.
+  const Pose2D lp = Compose(pose, laser_mount_);
+  const double c = std::cos(lp.yaw_rad);
+  const double s = std::sin(lp.yaw_rad);
+  const double inv_delta = map.inv_delta();
+  const double cell_area = map.delta_m() * map.delta_m();
+  const double score_scale = cell_area * inv_sigma_;  // cells² → the exponent d²/σ
+  const double likelihood_scale = cell_area * inv_lsigma_;
+  const double no_hit = -0.5 * inv_lsigma_;
+  ScoreAndLikelihood result;
+  for (std::uint32_t b = 0; b < beams.count; ++b) {
+    if (!kWithLikelihood && (b & (kCutoffStride - 1)) == 0 &&
+        result.score + static_cast<double>(beams.count - b) <= threshold) {
+      result.complete = false;
+      return result;
+    }
+    const double hx = lp.x_m + c * beams.hit_x[b] - s * beams.hit_y[b];
+    const double hy = lp.y_m + s * beams.hit_x[b] + c * beams.hit_y[b];
+    const int ihx = map.CellIndex(hx);
+    const int ihy = map.CellIndex(hy);
+    const auto rx = static_cast<float>(hx * inv_delta - static_cast<double>(ihx));
+    const auto ry = static_cast<float>(hy * inv_delta - static_cast<double>(ihy));
+    const int lx = ihx & kTileMask;
+    const int ly = ihy & kTileMask;
+    float d2 = internal::kNoMatchD2;
+    if (lx >= 1 && lx < kTileSize - 1 && ly >= 1 && ly < kTileSize - 1) {
+      // The window lies in one tile (7 beams in 8 with 16-cell tiles): read it in place.
+      if (const Tile* tile = map.TileFor(ihx, ihy); tile != nullptr) {
+        const Cell* row = &tile->cells[OccupancyGrid::LocalIndex(ihx - 1, ihy)];
+        const Cell* const rows[3] = {row - kTileSize, row, row + kTileSize};
+        d2 = internal::NearestMeanD2(rows, rx, ry);
+      }
+    } else {
+      // The window straddles tiles: gather it (unknown cells outside the map).
+      Cell window[3][4] = {};
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          window[dy + 1][dx + 1] = map.At(ihx + dx, ihy + dy);
+        }
+      }
+      const Cell* const rows[3] = {window[0], window[1], window[2]};
+      d2 = internal::NearestMeanD2(rows, rx, ry);
+    }
+    const bool found = d2 < internal::kNoMatchD2;
+    if (found) {
+      result.score += kExp.ExpOfNegative(static_cast<double>(d2) * score_scale);
+      ++result.matched;
+    }
+    if constexpr (kWithLikelihood) {
+      result.likelihood += found ? -static_cast<double>(d2) * likelihood_scale : no_hit;
+    }
+  }
+  return result;
+}
+
+template <bool kWithLikelihood, int kFixedK, bool kCheckFree>
 ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet& beams,
-                                         const Pose2D& pose) const {
+                                         const Pose2D& pose, double threshold) const {
   const Pose2D lp = Compose(pose, laser_mount_);
   const double c = std::cos(lp.yaw_rad);
   const double s = std::sin(lp.yaw_rad);
@@ -82,18 +148,28 @@ ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet
   const double delta = map.delta_m();
   const double mean_unit = map.delta_m() / 65536.0;
   const double no_hit = -0.5 * inv_lsigma_;
-  const bool check_free = config_.free_cell_check;
   ScoreAndLikelihood result;
   for (std::uint32_t b = 0; b < beams.count; ++b) {
+    // Every beam adds at most exp(0) = 1 to the score: once even all the remaining beams could
+    // not lift it above `threshold`, the caller (which only compares) has its answer.
+    if (!kWithLikelihood && (b & (kCutoffStride - 1)) == 0 &&
+        result.score + static_cast<double>(beams.count - b) <= threshold) {
+      result.complete = false;
+      return result;
+    }
     const double hx = lp.x_m + c * beams.hit_x[b] - s * beams.hit_y[b];
     const double hy = lp.y_m + s * beams.hit_x[b] + c * beams.hit_y[b];
-    const double fx = lp.x_m + c * beams.free_x[b] - s * beams.free_y[b];
-    const double fy = lp.y_m + s * beams.free_x[b] + c * beams.free_y[b];
     const int ihx = map.CellIndex(hx);
     const int ihy = map.CellIndex(hy);
     // The cell one free step back along the beam, relative to the hit cell.
-    const int ofx = map.CellIndex(fx) - ihx;
-    const int ofy = map.CellIndex(fy) - ihy;
+    int ofx = 0;
+    int ofy = 0;
+    if constexpr (kCheckFree) {
+      const double fx = lp.x_m + c * beams.free_x[b] - s * beams.free_y[b];
+      const double fy = lp.y_m + s * beams.free_x[b] + c * beams.free_y[b];
+      ofx = map.CellIndex(fx) - ihx;
+      ofy = map.CellIndex(fy) - ihy;
+    }
     // The hit relative to the centre of its cell: cell (ihx + dx, ihy + dy) has its mean at
     // (dx·delta + mean_dx·unit, ...) from there.
     const double rx = hx - map.CellCentre(ihx);
@@ -109,14 +185,17 @@ ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet
     };
     const int lx = ihx & kTileMask;
     const int ly = ihy & kTileMask;
-    const Tile* tile = nullptr;
-    if (lx >= k && lx < kTileSize - k && ly >= k && ly < kTileSize - k &&
-        (tile = map.TileFor(ihx, ihy)) != nullptr) {
+    const bool window_in_tile = lx >= k && lx < kTileSize - k && ly >= k && ly < kTileSize - k;
+    const Tile* tile = window_in_tile ? map.TileFor(ihx, ihy) : nullptr;
+    if (tile != nullptr) {
       // The search window lies in one tile: address its cells directly.
       const Cell* centre = &tile->cells[OccupancyGrid::LocalIndex(ihx, ihy)];
-      const bool free_inside =
-          lx + ofx >= k && lx + ofx < kTileSize - k && ly + ofy >= k && ly + ofy < kTileSize - k;
-      const Cell* free_centre = free_inside ? centre + (ofy * kTileSize + ofx) : nullptr;
+      const Cell* free_centre = nullptr;
+      if constexpr (kCheckFree) {
+        const bool free_inside =
+            lx + ofx >= k && lx + ofx < kTileSize - k && ly + ofy >= k && ly + ofy < kTileSize - k;
+        free_centre = free_inside ? centre + (ofy * kTileSize + ofx) : nullptr;
+      }
 #pragma GCC unroll 5
       for (int dy = -k; dy <= k; ++dy) {
 #pragma GCC unroll 5
@@ -124,27 +203,29 @@ ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet
           const Cell& cell = centre[dy * kTileSize + dx];
           double d2 = 0.0;
           if (!cell.IsOccupied() || !closer(dx, dy, cell, d2)) continue;
-          if (!check_free) {
-            best_d2 = d2;
-            continue;
+          if constexpr (kCheckFree) {
+            const Cell& free_cell = free_centre != nullptr ? free_centre[dy * kTileSize + dx]
+                                                           : map.At(ihx + dx + ofx, ihy + dy + ofy);
+            if (!free_cell.IsFreeOrUnknown()) continue;
           }
-          const Cell& free_cell = free_centre != nullptr ? free_centre[dy * kTileSize + dx]
-                                                         : map.At(ihx + dx + ofx, ihy + dy + ofy);
-          if (free_cell.IsFreeOrUnknown()) best_d2 = d2;
+          best_d2 = d2;
         }
       }
-    } else if (tile == nullptr && lx >= k && lx < kTileSize - k && ly >= k && ly < kTileSize - k) {
-      // Unknown tile: nothing to match.
-    } else {
+    } else if (!window_in_tile) {
+      // The window straddles tiles: cell by cell.
       for (int dy = -k; dy <= k; ++dy) {
         for (int dx = -k; dx <= k; ++dx) {
           const Cell& cell = map.At(ihx + dx, ihy + dy);
           double d2 = 0.0;
           if (!cell.IsOccupied() || !closer(dx, dy, cell, d2)) continue;
-          if (!check_free || map.At(ihx + dx + ofx, ihy + dy + ofy).IsFreeOrUnknown()) best_d2 = d2;
+          if constexpr (kCheckFree) {
+            if (!map.At(ihx + dx + ofx, ihy + dy + ofy).IsFreeOrUnknown()) continue;
+          }
+          best_d2 = d2;
         }
       }
     }
+    // (Otherwise the window lies in an unknown tile: nothing to match.)
     const bool found = best_d2 < std::numeric_limits<double>::infinity();
     if (found) {
       result.score += kExp.ExpOfNegative(best_d2 * inv_sigma_);
@@ -159,19 +240,31 @@ ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet
 
 template <bool kWithLikelihood>
 ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet& beams,
-                                         const Pose2D& pose) const {
-  if (config_.kernel_size == 1) return Evaluate<kWithLikelihood, 1>(map, beams, pose);
-  return Evaluate<kWithLikelihood, -1>(map, beams, pose);
+                                         const Pose2D& pose, double threshold) const {
+  if (config_.free_cell_check) {
+    if (config_.kernel_size == 1)
+      return Evaluate<kWithLikelihood, 1, true>(map, beams, pose, threshold);
+    return Evaluate<kWithLikelihood, -1, true>(map, beams, pose, threshold);
+  }
+  if (config_.kernel_size == 1)
+    return EvaluateKernel1<kWithLikelihood>(map, beams, pose, threshold);
+  return Evaluate<kWithLikelihood, -1, false>(map, beams, pose, threshold);
 }
 
 double ScanMatcher::Score(const OccupancyGrid& map, const BeamSet& beams,
                           const Pose2D& pose) const {
-  return Evaluate<false>(map, beams, pose).score;
+  return Evaluate<false>(map, beams, pose, -std::numeric_limits<double>::infinity()).score;
+}
+
+double ScanMatcher::ScoreIfAbove(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose,
+                                 double threshold) const {
+  const ScoreAndLikelihood r = Evaluate<false>(map, beams, pose, threshold - kCutoffMargin);
+  return r.complete ? r.score : -std::numeric_limits<double>::infinity();
 }
 
 ScoreAndLikelihood ScanMatcher::LikelihoodAndScore(const OccupancyGrid& map, const BeamSet& beams,
                                                    const Pose2D& pose) const {
-  return Evaluate<true>(map, beams, pose);
+  return Evaluate<true>(map, beams, pose, -std::numeric_limits<double>::infinity());
 }
 
 double ScanMatcher::Optimize(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& initial,
@@ -209,7 +302,9 @@ double ScanMatcher::Optimize(const OccupancyGrid& map, const BeamSet& beams, con
     int taken = -1;
     for (int m = 0; m < 6; ++m) {
       if (m == skip) continue;
-      const double score = Score(map, beams, moves[m]);
+      // Only a move scoring above current_score is taken: evaluations of the others may stop
+      // early (ScoreIfAbove), which changes no decision.
+      const double score = ScoreIfAbove(map, beams, moves[m], current_score);
       ++count;
       if (score > current_score) {
         current_score = score;

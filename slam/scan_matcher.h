@@ -42,6 +42,7 @@ struct ScoreAndLikelihood {
   double score = 0.0;
   double likelihood = 0.0;  // log domain
   std::uint32_t matched = 0;
+  bool complete = true;  // false: ScoreIfAbove stopped early (score is then a partial sum)
 };
 
 class ScanMatcher {
@@ -50,6 +51,11 @@ class ScanMatcher {
 
   // GMapping's score() at a robot pose.
   double Score(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose) const;
+  // Score() when it exceeds `threshold`, else −∞ — possibly without looking at every beam: each
+  // beam adds at most 1, so the sum is abandoned once the remaining beams cannot lift it above
+  // the threshold. The hill climbing only compares scores, so its result does not change.
+  double ScoreIfAbove(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose,
+                      double threshold) const;
   // GMapping's likelihoodAndScore().
   ScoreAndLikelihood LikelihoodAndScore(const OccupancyGrid& map, const BeamSet& beams,
                                         const Pose2D& pose) const;
@@ -64,12 +70,16 @@ class ScanMatcher {
   const MatcherConfig& config() const { return config_; }
 
  private:
+  // The score loop; without the likelihood it stops once it cannot exceed `threshold`.
   template <bool kWithLikelihood>
-  ScoreAndLikelihood Evaluate(const OccupancyGrid& map, const BeamSet& beams,
-                              const Pose2D& pose) const;
-  template <bool kWithLikelihood, int kFixedK>
-  ScoreAndLikelihood Evaluate(const OccupancyGrid& map, const BeamSet& beams,
-                              const Pose2D& pose) const;
+  ScoreAndLikelihood Evaluate(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose,
+                              double threshold) const;
+  template <bool kWithLikelihood>
+  ScoreAndLikelihood EvaluateKernel1(const OccupancyGrid& map, const BeamSet& beams,
+                                     const Pose2D& pose, double threshold) const;
+  template <bool kWithLikelihood, int kFixedK, bool kCheckFree>
+  ScoreAndLikelihood Evaluate(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose,
+                              double threshold) const;
 
   MatcherConfig config_;
   Pose2D laser_mount_;
