@@ -99,7 +99,8 @@ Result<TinyReplay> WriteTinyReplay(const std::string& dir, const TinyReplayOptio
   }
   summary.packets = index.size();
   summary.revolutions = index.size() / 24;
-  summary.first_packet_stamp_ns = index.front().stamp_ns;
+  if (index.empty()) return Error{"tiny replay: the options give no lidar packet"};
+  summary.first_packet_stamp_ns = index[0].stamp_ns;
   if (Status s = WriteFileAtomically(
           dir + "/m10p.bin",
           std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
@@ -132,7 +133,8 @@ Result<TinyReplay> WriteTinyReplay(const std::string& dir, const TinyReplayOptio
     frames.push_back(can_odom::agilex::EncodeMotionState(motion, stamp + 1'000'000));
   }
   summary.can_frames = frames.size();
-  summary.first_can_stamp_ns = frames.front().stamp_ns;
+  if (frames.empty()) return Error{"tiny replay: the options give no CAN frame"};
+  summary.first_can_stamp_ns = frames[0].stamp_ns;
   if (Status s = can_odom::WriteCandumpFile(dir + "/odom.candump", frames); !s) return s.error();
 
   const std::string meta =
