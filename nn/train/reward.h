@@ -12,11 +12,10 @@
 //   Neff      effective sample size after the likelihood / N, ∈ [1/N, 1];
 //   (a_t − a_{t−1})² is already in [0, 1].
 //
-// Why eq. (15) alone hardly says anything about a in our filter (measured with `doa-train
-// reward-check`): each particle keeps the better-scoring of p_z and p_c, so the score term can
-// only grow with a and does so mostly where the matcher is stuck, not where it is degenerate;
-// p_c is p_z translated, so σ² changes only through the per-particle choice; Neff moves with
-// the likelihoods of the same choices. The privileged variant adds
+// What eq. (15) says about a in our filter (measured with `doa-train reward-check`,
+// docs/training/fusion-acceptance.md): in the corridors, where a cuts the error tenfold, its sum
+// is *lower* for a > 0 (the covariance term falls once the cloud stops collapsing onto the
+// stagnated matcher pose); in feature-rich scenes it is flat in a. The privileged variant adds
 //   gain      0.5 + 0.5·tanh(Δ / gain_scale_m), Δ = mean_i |p_z,i − x_true| − mean_i |p_chosen,i −
 //             x_true| (metres, world frame): how much this update's fusion moved the particles
 //             toward the ground truth (0.5 when it changed nothing). This is a = 0's
