@@ -80,6 +80,9 @@ Result<MethodResult> RunMethod(const std::string& method, const EvalOptions& opt
   if (!source) return source.error();
   slam::FilterConfig config = train::SimulationFilterConfig(rec.scenario, options.filter);
   config.keep_trajectory = true;
+  if (options.fusion_score_tolerance >= 0.0) {
+    config.fusion_score_tolerance = options.fusion_score_tolerance;
+  }
   if (method == "hessian") config.matcher.compute_hessian = true;
   Result<std::unique_ptr<slam::ParticleFilter>> filter =
       slam::ParticleFilter::Create(config, options.filter_seed);

@@ -28,6 +28,8 @@ struct EvalOptions {
   std::uint64_t filter_seed = 42;
   double detection_threshold = 0.75;
   double oracle_factor = 0.9;
+  // FilterConfig::fusion_score_tolerance; negative = the filter's default (what the robot runs).
+  double fusion_score_tolerance = -1.0;
   int threads = 2;  // methods of one scenario run in parallel
   bool progress = true;
 };

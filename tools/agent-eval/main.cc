@@ -38,6 +38,7 @@ constexpr const char* kUsage =
     "  --beam-step K      match every K-th beam (default: the scenario's [evaluation] hint, 4)\n"
     "  --register-beam-step K  trace every K-th beam into the map (default 1)\n"
     "  --filter-seed S    the filter's seed (default 42)\n"
+    "  --fusion-tolerance T  the filter's fusion_score_tolerance (default: FilterConfig's)\n"
     "  --threads N        methods run in parallel (default 2)\n"
     "  --out DIR          also write DIR/table.md and DIR/results.csv\n"
     "  --quiet            no per-run progress lines\n";
@@ -83,6 +84,8 @@ int main(int argc, char** argv) {
         options.filter.beam_step = std::stoi(v);
       } else if (flag == "--register-beam-step") {
         options.filter.register_beam_step = std::stoi(v);
+      } else if (flag == "--fusion-tolerance") {
+        options.fusion_score_tolerance = std::stod(v);
       } else if (flag == "--filter-seed") {
         options.filter_seed = std::stoull(v);
       } else if (flag == "--threads") {
