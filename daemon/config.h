@@ -84,7 +84,7 @@ struct QueueConfig {
 struct DoaConfig {
   std::string source = "off";  // "off" (a = 0: GMapping), "hessian" or "network"
   double hessian_threshold = 0.7;
-  std::string weights = "/usr/share/doa-slamd/models/doa.doaw";
+  std::string weights = "/usr/share/doa-slamd/models/doa-agent.doaw";
   std::string engine = "float";  // network engine: "float" or "fixed"
 
   friend bool operator==(const DoaConfig&, const DoaConfig&) = default;

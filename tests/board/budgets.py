@@ -30,7 +30,7 @@ def main():
     parser.add_argument("--scenario", default="eval-office")
     parser.add_argument("--seed", type=int, default=42)
     parser.add_argument("--weights", default="",
-                        help=".doaw for the inference rows (default: nn/models/doa.doaw if "
+                        help=".doaw for the inference rows (default: nn/models/doa-agent.doaw if "
                              "shipped, else seeded random weights of the same architecture)")
     parser.add_argument("--duration-s", type=float, default=30.0,
                         help="use the scenario's first seconds")
@@ -59,7 +59,7 @@ def main():
         meta = truncate_replay(full, replay, args.duration_s)
         shutil.rmtree(full)
         budgets_bin = os.path.join(args.cross_build, "bin", "doa-board-budgets")
-        weights = args.weights or os.path.join(REPO, "nn", "models", "doa.doaw")
+        weights = args.weights or os.path.join(REPO, "nn", "models", "doa-agent.doaw")
         # The robot's [slam] settings, with the scenario's update thresholds (meta.txt: the
         # paper's 170 ms period at 0.3 m/s) so that a short replay yields enough updates.
         budget_args = (f"--calls {args.calls} --updates {args.updates} "
