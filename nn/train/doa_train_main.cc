@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/atomic_file.h"
+#include "common/comma_list.h"
 #include "nn/train/export.h"
 #include "nn/train/reward_check.h"
 #include "nn/train/train_options.h"
@@ -30,19 +31,6 @@ int Fail(const std::string& message) {
 
 std::vector<std::string> Args(int argc, char** argv) {
   return std::vector<std::string>(argv + 2, argv + argc);
-}
-
-std::vector<std::string> SplitCommas(const std::string& text) {
-  std::vector<std::string> out;
-  std::size_t begin = 0;
-  while (begin <= text.size()) {
-    const std::size_t end = text.find(',', begin);
-    std::string item = text.substr(begin, end == std::string::npos ? end : end - begin);
-    if (!item.empty()) out.push_back(item);
-    if (end == std::string::npos) break;
-    begin = end + 1;
-  }
-  return out;
 }
 
 // --flag value pairs; an error names an unknown or valueless flag.
@@ -148,10 +136,10 @@ int RewardCheckCommand(int argc, char** argv) {
   try {
     for (const auto& [flag, v] : *pairs) {
       if (flag == "--scenario") {
-        o.scenarios = SplitCommas(v);
+        o.scenarios = doa::SplitCommaList(v);
       } else if (flag == "--a") {
         o.actions.clear();
-        for (const std::string& s : SplitCommas(v)) o.actions.push_back(std::stod(s));
+        for (const std::string& s : doa::SplitCommaList(v)) o.actions.push_back(std::stod(s));
       } else if (flag == "--episodes") {
         o.episodes = std::stoi(v);
       } else if (flag == "--steps") {

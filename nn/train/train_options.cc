@@ -5,6 +5,8 @@
 #include <charconv>
 #include <cmath>
 
+#include "common/comma_list.h"
+
 namespace doa::train {
 
 std::string TrainUsage() {
@@ -62,20 +64,6 @@ Status ParseNumber(const std::string& flag, const std::string& text, T& out) {
   return Status::Ok();
 }
 
-std::vector<std::string> SplitList(const std::string& text) {
-  std::vector<std::string> out;
-  std::size_t begin = 0;
-  while (begin <= text.size()) {
-    const std::size_t end = text.find(',', begin);
-    std::string item =
-        text.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
-    if (!item.empty()) out.push_back(item);
-    if (end == std::string::npos) break;
-    begin = end + 1;
-  }
-  return out;
-}
-
 std::string Join(const std::vector<std::string>& items) {
   std::string out;
   for (const std::string& s : items) out += (out.empty() ? "\"" : ", \"") + s + "\"";
@@ -123,9 +111,9 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
     else if (flag == "--stage2-episodes")
       s = ParseNumber(flag, v, stage2);
     else if (flag == "--stage1-scenes")
-      scenes1 = SplitList(v);
+      scenes1 = doa::SplitCommaList(v);
     else if (flag == "--stage2-scenes")
-      scenes2 = SplitList(v);
+      scenes2 = doa::SplitCommaList(v);
     else if (flag == "--episodes-per-iteration")
       s = ParseNumber(flag, v, t.episodes_per_iteration);
     else if (flag == "--steps")

@@ -1,1 +1,1 @@
-doa_test(NAME common_test SOURCES pose2d_test.cc tum_trajectory_test.cc DEPS doa::common)
+doa_test(NAME common_test SOURCES pose2d_test.cc tum_trajectory_test.cc comma_list_test.cc DEPS doa::common)

@@ -9,24 +9,12 @@
 #include <vector>
 
 #include "common/atomic_file.h"
+#include "common/comma_list.h"
 #include "common/source_paths.h"
 #include "sim/scenario.h"
 #include "tools/agent-eval/agent_eval.h"
 
 namespace {
-
-std::vector<std::string> Split(const std::string& text) {
-  std::vector<std::string> out;
-  std::size_t begin = 0;
-  while (begin <= text.size()) {
-    const std::size_t end = text.find(',', begin);
-    std::string item = text.substr(begin, end == std::string::npos ? end : end - begin);
-    if (!item.empty()) out.push_back(item);
-    if (end == std::string::npos) break;
-    begin = end + 1;
-  }
-  return out;
-}
 
 constexpr const char* kUsage =
     "usage: doa-agent-eval [options]\n"
@@ -74,12 +62,12 @@ int main(int argc, char** argv) {
       if (flag == "--weights") {
         options.weights_path = v;
       } else if (flag == "--scenarios") {
-        options.scenarios = Split(v);
+        options.scenarios = doa::SplitCommaList(v);
       } else if (flag == "--seeds") {
         options.seeds.clear();
-        for (const std::string& s : Split(v)) options.seeds.push_back(std::stoull(s));
+        for (const std::string& s : doa::SplitCommaList(v)) options.seeds.push_back(std::stoull(s));
       } else if (flag == "--methods") {
-        options.methods = Split(v);
+        options.methods = doa::SplitCommaList(v);
       } else if (flag == "--beam-step") {
         options.filter.beam_step = std::stoi(v);
       } else if (flag == "--register-beam-step") {
