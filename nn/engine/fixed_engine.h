@@ -1,4 +1,4 @@
-// The fixed-point inference engine: int8 weights, int16 activations, int32 accumulation, a
+// The fixed-point inference engine: int16 weights, int16 activations, int32 accumulation, a
 // sigmoid table for the 2-token softmax and the output (nn/engine/requantize.h). Integer only
 // after the input quantisation, so a is bit-identical on x86-64 and aarch64. No allocation, no
 // exceptions after construction.

@@ -2,42 +2,66 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <span>
 #include <string>
 
 namespace doa::nn {
 namespace {
 
-constexpr double kMaxBias = 1073741824.0;  // 2^30, see the overflow bound in quantize.h
+constexpr double kInt16Max = 32767.0;
+constexpr std::int64_t kAccumulatorMax = 2147483647;  // int32
 
 float ScaleOf(const NetworkMetadata& m, Activation a) {
   return m.activation_scales[static_cast<std::size_t>(a)];
 }
 
+// The channel's weight scale, quantize.h: the int16 range or the accumulator bound, whichever
+// is coarser.
+double WeightScale(std::span<const float> row, float bias, double input_scale) {
+  double max_abs = 0.0;
+  double sum_abs = 0.0;
+  for (const float w : row) {
+    const double magnitude = std::fabs(static_cast<double>(w));
+    max_abs = std::max(max_abs, magnitude);
+    sum_abs += magnitude;
+  }
+  const double rounding_margin = 0.5 + kInt16Max * static_cast<double>(row.size()) / 2.0;
+  const double accumulator_bound =
+      std::fabs(static_cast<double>(bias)) / input_scale + kInt16Max * sum_abs;
+  const double scale =
+      std::max(max_abs / kInt16Max,
+               accumulator_bound / (static_cast<double>(kAccumulatorMax) - rounding_margin));
+  return scale > 0.0 ? scale : 1.0;
+}
+
 template <int kIn, int kOut>
 Status QuantizeLayer(const char* name, const LinearWeights<kIn, kOut>& src, float input_scale,
                      double output_scale, QuantLinear<kIn, kOut>* dst) {
+  const auto s_in = static_cast<double>(input_scale);
   for (int o = 0; o < kOut; ++o) {
     const auto row = static_cast<std::size_t>(o) * kIn;
-    float max_abs = 0.0F;
-    for (int i = 0; i < kIn; ++i)
-      max_abs = std::max(max_abs, std::fabs(src.weight[row + static_cast<std::size_t>(i)]));
-    const float weight_scale = max_abs > 0.0F ? max_abs / 127.0F : 1.0F;
+    const auto channel = static_cast<std::size_t>(o);
+    const std::span<const float> weights(src.weight.data() + row, kIn);
+    const double weight_scale = WeightScale(weights, src.bias[channel], s_in);
+    std::int64_t bound = 0;  // |q_b| + 32767 · Σ|q_w|: the largest |accumulator|
     for (int i = 0; i < kIn; ++i) {
       const auto at = row + static_cast<std::size_t>(i);
-      const float q = std::round(src.weight[at] / weight_scale);
-      dst->weight[at] = static_cast<std::int8_t>(std::clamp(q, -127.0F, 127.0F));
+      const double q = std::clamp(std::round(static_cast<double>(src.weight[at]) / weight_scale),
+                                  -kInt16Max, kInt16Max);
+      dst->weight[at] = static_cast<std::int16_t>(q);
+      bound += std::abs(std::int64_t{dst->weight[at]}) * 32767;
     }
-    const double accumulator_scale =
-        static_cast<double>(input_scale) * static_cast<double>(weight_scale);
-    const double bias =
-        std::round(static_cast<double>(src.bias[static_cast<std::size_t>(o)]) / accumulator_scale);
-    if (!(std::fabs(bias) <= kMaxBias)) {
-      return Error{std::string("quantize: ") + name + ".bias[" + std::to_string(o) +
-                   "] is too large for the input scale (|q| > 2^30): recalibrate"};
+    const double accumulator_scale = s_in * weight_scale;
+    const double bias = std::round(static_cast<double>(src.bias[channel]) / accumulator_scale);
+    if (!(std::fabs(bias) <= static_cast<double>(kAccumulatorMax)) ||
+        bound + static_cast<std::int64_t>(std::fabs(bias)) > kAccumulatorMax) {
+      return Error{std::string("quantize: ") + name + " channel " + std::to_string(o) +
+                   ": its bias and weights can overflow the int32 accumulator at input scale " +
+                   std::to_string(input_scale) + ": recalibrate"};
     }
-    dst->bias[static_cast<std::size_t>(o)] = static_cast<std::int32_t>(bias);
-    if (!QuantizeMultiplier(accumulator_scale / output_scale,
-                            &dst->multiplier[static_cast<std::size_t>(o)])) {
+    dst->bias[channel] = static_cast<std::int32_t>(bias);
+    if (!QuantizeMultiplier(accumulator_scale / output_scale, &dst->multiplier[channel])) {
       return Error{std::string("quantize: ") + name + " channel " + std::to_string(o) +
                    " has a rescale factor outside [2^-69, 2^30]"};
     }

@@ -1,14 +1,21 @@
-// The network in fixed point: int8 weights with one scale per output channel, int32 biases,
+// The network in fixed point: int16 weights with one scale per output channel, int32 biases,
 // int16 activations with one scale per tensor (the weights file's activation scales), and the
 // Q31 multipliers that rescale every accumulator (nn/engine/requantize.h).
 //
-// Per layer with input scale s_in, output scale s_out and channel weight scale s_w[o]:
-//   s_w[o]   = max_i |w[o][i]| / 127,      q_w = round(w / s_w[o]) ∈ [-127, 127]
-//   q_b[o]   = round(b[o] / (s_in · s_w[o]))                   (the accumulator's scale)
-//   m[o]     = s_in · s_w[o] / s_out                            (Requantize multiplier)
-// int32 accumulation cannot overflow: |acc| ≤ 2^30 (bias bound, checked) + 256 · 127 · 32767.
-// Quantisation uses only IEEE-exact operations (division, products, frexp, rounding), so the
-// same file quantises to the same integers on every platform.
+// Per layer with n inputs, input scale s_in, output scale s_out and output channel o:
+//   s_w[o] = max( max_i |w[o][i]| / 32767,                                       (int16 range)
+//                 (|b[o]| / s_in + 32767 · Σ_i |w[o][i]|) / (2^31 − 1 − ½ − 32767 · n / 2) )
+//   q_w    = round(w / s_w[o]) ∈ [-32767, 32767]
+//   q_b[o] = round(b[o] / (s_in · s_w[o]))                     (the accumulator's scale)
+//   m[o]   = s_in · s_w[o] / s_out                              (Requantize multiplier)
+// The second term of s_w is the finest scale for which |q_b| + 32767 · Σ_i |q_w| ≤ 2^31 − 1
+// (each rounding adds at most ½), so the int32 accumulation cannot overflow for any int16
+// input; QuantizeNetwork checks that bound exactly in integers for every channel. A trained
+// row's Σ|w| is a few tens of max|w|, so the weights keep 10–12 bits where per-channel int8
+// kept 7: on the trained agent int8 was the dominant error (6.1e-3 on a, nn/README.md).
+// Quantisation uses only IEEE-exact operations (sums, division, products, frexp, rounding;
+// the build sets -ffp-contract=off), so the same file quantises to the same integers on every
+// platform.
 #pragma once
 
 #include <array>
@@ -26,7 +33,7 @@ template <int kIn, int kOut>
 struct QuantLinear {
   static constexpr int kInputs = kIn;
   static constexpr int kOutputs = kOut;
-  alignas(64) std::array<std::int8_t, static_cast<std::size_t>(kIn* kOut)> weight{};  // [out][in]
+  alignas(64) std::array<std::int16_t, static_cast<std::size_t>(kIn* kOut)> weight{};  // [out][in]
   alignas(64) std::array<std::int32_t, static_cast<std::size_t>(kOut)> bias{};
   std::array<QuantMultiplier, static_cast<std::size_t>(kOut)> multiplier{};
 };
@@ -51,7 +58,7 @@ struct QuantNetwork {
 };
 
 // Needs calibrated activation scales in weights.metadata (nn/engine/calibrate.h); an error names
-// the layer whose bias or multiplier does not fit.
+// the layer and channel whose accumulator bound or multiplier does not fit.
 Result<std::unique_ptr<QuantNetwork>> QuantizeNetwork(const NetworkWeights& weights);
 
 }  // namespace doa::nn
