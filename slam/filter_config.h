@@ -83,6 +83,15 @@ struct FilterConfig {
   // (docs/training/fusion-acceptance.md). At a = 0 the fusion step is skipped, so GMapping's
   // behaviour does not depend on τ.
   double fusion_score_tolerance = 0.03;
+  // The scan's log-likelihood enters the particle weights scaled by (1 − a): the fused pose
+  // trusts the scan with information (1 − a)·Σ_z⁻¹ (the covariance-weighted form, Σ_c⁻¹ =
+  // (1 − a)Σ_z⁻¹ + aΣ_u⁻¹), and a Gaussian likelihood with that information is the scan's
+  // likelihood to the power (1 − a). Without it the weights undo the fusion in a featureless
+  // corridor: there a particle ahead of the end of its own mapped walls loses likelihood while
+  // one behind loses nothing, so resampling and the best-particle choice keep the slowest
+  // particle (60 m corridor, oracle a = 0.99: ATE 22.8 m untempered, 4.0 m tempered;
+  // slam/README.md "Tempered weights"). a = 0 scales by 1: GMapping unchanged.
+  bool temper_likelihood = true;
 
   // Per-particle scan matching on a fixed pool of this many extra threads (0 = on the caller's
   // thread). Results are bit-identical for any value.

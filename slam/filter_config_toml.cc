@@ -101,6 +101,7 @@ Status ApplyFilterConfigToml(std::string_view toml_text, std::string_view source
   top.Bind("ogain", c.ogain);
   top.Bind("fusion_covariance_floor_m2", c.fusion_covariance_floor_m2);
   top.Bind("fusion_score_tolerance", c.fusion_score_tolerance);
+  top.Bind("temper_likelihood", c.temper_likelihood);
   top.Bind("worker_threads", c.worker_threads);
   top.Bind("keep_trajectory", c.keep_trajectory);
   top.known.emplace_back("fusion");

@@ -269,13 +269,16 @@ UpdateOutcome ParticleFilter::Impl::Complete(double a) {
     }
   }
 
-  // Weights (GMapping's scanMatch + updateTreeWeights): accumulate the likelihood, normalise.
+  // Weights (GMapping's scanMatch + updateTreeWeights): accumulate the likelihood, normalise;
+  // tempered by (1 − a) (FilterConfig::temper_likelihood says why). a = 0 multiplies by 1.0.
+  const double likelihood_power = config.temper_likelihood ? 1.0 - a : 1.0;
   double score_sum = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     Particle& p = particles[i];
     p.pose = chosen[i];
-    p.weight += likelihoods[i];
-    p.weight_sum += likelihoods[i];
+    const double log_likelihood = likelihood_power * likelihoods[i];
+    p.weight += log_likelihood;
+    p.weight_sum += log_likelihood;
     log_weights[i] = p.weight;
     score_sum += chosen_scores[i];
   }

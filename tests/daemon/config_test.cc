@@ -61,6 +61,7 @@ void ExpectSameFilter(const slam::FilterConfig& a, const slam::FilterConfig& b) 
   EXPECT_EQ(a.fusion, b.fusion);
   EXPECT_EQ(a.fusion_covariance_floor_m2, b.fusion_covariance_floor_m2);
   EXPECT_EQ(a.fusion_score_tolerance, b.fusion_score_tolerance);
+  EXPECT_EQ(a.temper_likelihood, b.temper_likelihood);
   EXPECT_EQ(a.worker_threads, b.worker_threads);
   EXPECT_EQ(a.keep_trajectory, b.keep_trajectory);
 }

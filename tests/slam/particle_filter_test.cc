@@ -184,6 +184,41 @@ TEST(ParticleFilter, ScoreToleranceOneKeepsEveryFusedPose) {
   EXPECT_GT(updates_with_shift, 3);
 }
 
+// Tempered weights: the scan's log-likelihood counts (1 − a). At a = 1 the update leaves the
+// normalised weights exactly as they were before it (the scan has no say); untempered, the
+// same update changes them.
+TEST(ParticleFilter, FullFactorLeavesTemperedWeightsUnchanged) {
+  const Drive d = MakeDrive(30);
+  for (const bool temper : {true, false}) {
+    FilterConfig config = SmallConfig();
+    config.temper_likelihood = temper;
+    config.resample_threshold = 0.0;  // never resample: compare weights across the update
+    ParticleFilter filter(config, 5);
+    int updates = 0;
+    int weights_changed = 0;
+    for (std::size_t i = 0; i < d.scans.size(); ++i) {
+      if (!filter.AddReading(d.scans[i], d.odometry[i])) continue;
+      const UpdateRecord& r = filter.PendingUpdate();
+      const std::vector<double> prior(r.prior_weights.begin(), r.prior_weights.end());
+      const double prior_neff = r.prior_neff;
+      const UpdateOutcome out = filter.CompleteUpdate(1.0);
+      ASSERT_EQ(out.weights.size(), prior.size());
+      bool changed = false;
+      for (std::size_t k = 0; k < prior.size(); ++k) changed |= out.weights[k] != prior[k];
+      if (temper) {
+        EXPECT_FALSE(changed) << "update " << updates;
+        EXPECT_EQ(out.neff, prior_neff);
+      }
+      weights_changed += changed ? 1 : 0;
+      ++updates;
+    }
+    EXPECT_GT(updates, 5);
+    if (!temper) {
+      EXPECT_GT(weights_changed, updates / 2) << "the untempered scan must count";
+    }
+  }
+}
+
 TEST(ParticleFilter, OnePosePerReadingAndBackwardStampsCounted) {
   Drive d = MakeDrive(20);
   std::swap(d.scans[5].first_stamp_ns, d.scans[6].first_stamp_ns);

@@ -52,6 +52,7 @@ TEST(FilterConfigToml, AppliesKeysAndRejectsUnknownOnes) {
 particles = 12
 linear_update_m = 0.05
 fusion = "covariance"
+temper_likelihood = false
 [slam.matcher]
 beam_step = 2
 sigma = 0.04
@@ -65,6 +66,7 @@ anything = 1
   EXPECT_EQ(c.particles, 12);
   EXPECT_DOUBLE_EQ(c.linear_update_m, 0.05);
   EXPECT_EQ(c.fusion, FusionMode::kCovarianceWeighted);
+  EXPECT_FALSE(c.temper_likelihood);
   EXPECT_EQ(c.matcher.beam_step, 2);
   EXPECT_DOUBLE_EQ(c.matcher.sigma, 0.04);
   EXPECT_DOUBLE_EQ(c.motion.srr, 0.05);
