@@ -6,7 +6,11 @@
 //   2. max |Δa| against the float reference with ONE source of error simulated at a time: one
 //      activation rounded to its int16 scale, one layer's weights as per-channel int8 (the
 //      engine before issue 6) or as the engine's int16 (dequantised from QuantizeNetwork), the
-//      sigmoid table — and the real fixed engine, which combines them all.
+//      sigmoid table; the input rounded at int16 per feature group (p_z x, p_z y, p_u x, p_u y,
+//      with each group's largest |value|) and all of it at steps 2^4, 2^8, 2^12 finer (the
+//      engine's input is int32 at s_input · 2^-8 since session 12) — and the real fixed engine,
+//      which combines them all. "activation inputs int16" is the int16 input of the engine
+//      before that change.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -33,7 +37,13 @@ constexpr const char* kActivationNames[kActivationCount] = {
 struct Fault {
   int activation = -1;  // Activation index rounded to its int16 scale
   bool sigmoid_table = false;
+  // Input features rounded to the int16 input scale by group (feature index % 4: p_z x, p_z y,
+  // p_u x, p_u y; bit g = group g), and the input step as a fraction of s_input (1 = int16).
+  unsigned input_groups = 0;
+  float input_step = 1.0F;
 };
+
+constexpr const char* kInputGroupNames[4] = {"p_z x", "p_z y", "p_u x", "p_u y"};
 
 float RoundToScale(float v, float scale) {
   return std::clamp(std::round(v / scale), -32767.0F, 32767.0F) * scale;
@@ -75,6 +85,13 @@ Features Encode(const NetworkWeights& w, const Fault& f, TokenInput in) {
   std::array<float, kNeck2> neck2{};
   Features out;
   MaybeRound(w, f, Activation::kInputs, &in.values);
+  if (f.input_groups != 0) {
+    const float s =
+        w.metadata.activation_scales[static_cast<std::size_t>(Activation::kInputs)] * f.input_step;
+    for (std::size_t i = 0; i < in.values.size(); ++i) {
+      if ((f.input_groups >> (i % 4)) & 1U) in.values[i] = std::round(in.values[i] / s) * s;
+    }
+  }
   for (std::size_t j = 0; j < kPoints; ++j) {
     pair[j] = std::max(0.0F, w.pair.weight[2 * j] * in.values[2 * j] +
                                  w.pair.weight[2 * j + 1] * in.values[2 * j + 1] + w.pair.bias[j]);
@@ -202,7 +219,8 @@ void ForLayer(NetworkWeights* w, const QuantNetwork& q, std::size_t index, F f) 
   using A = Activation;
   switch (index) {
     case 0:
-      f(&w->pair, q.pair, s(A::kInputs), s(A::kPairOut));
+      // The engine's pair input is s_input · 2^-kInputFractionBits (quantize.h).
+      f(&w->pair, q.pair, std::ldexp(s(A::kInputs), -kInputFractionBits), s(A::kPairOut));
       break;
     case 1:
       f(&w->fc1, q.fc1, s(A::kPairOut), s(A::kFc1Out));
@@ -274,6 +292,26 @@ int Run(const std::string& weights_path, const std::string& states_path) {
     f.activation = a;
     std::printf("  activation %-9s int16     %.3g\n", kActivationNames[a],
                 MaxError(w, w, f, *states));
+  }
+  std::array<float, 4> group_max{};
+  for (const train::RecordedState& st : *states) {
+    for (const TokenInput* t : {&st.observation.current, &st.observation.previous}) {
+      for (std::size_t i = 0; i < t->values.size(); ++i) {
+        group_max[i % 4] = std::max(group_max[i % 4], std::fabs(t->values[i]));
+      }
+    }
+  }
+  for (unsigned g = 0; g < 4; ++g) {
+    Fault f;
+    f.input_groups = 1U << g;
+    std::printf("  input %-5s (max|v| %8.4g)  int16     %.3g\n", kInputGroupNames[g],
+                static_cast<double>(group_max[g]), MaxError(w, w, f, *states));
+  }
+  for (const int bits : {4, 8, 12}) {
+    Fault f;
+    f.input_groups = 0xFU;
+    f.input_step = std::ldexp(1.0F, -bits);
+    std::printf("  inputs at s_input / 2^%-2d          %.3g\n", bits, MaxError(w, w, f, *states));
   }
   Fault table;
   table.sigmoid_table = true;

@@ -36,12 +36,15 @@ void EncodeWith(const QuantNetwork& n, const TokenInput& token, FixedTokenFeatur
   alignas(64) std::array<std::int16_t, kFc2> fc2;
   alignas(64) std::array<std::int16_t, kNeck1> neck1;
   alignas(64) std::array<std::int16_t, kNeck2> neck2;
+  // The pair layer takes the input at s_input · 2^-kInputFractionBits (quantize.h): int32
+  // inputs × int16 weights + the int32 bias shifted to that scale, summed in int64 (exact).
   for (std::size_t j = 0; j < kPoints; ++j) {
-    const std::int32_t x = QuantizeInput(token.values[2 * j], n.input_inverse_scale);
-    const std::int32_t y = QuantizeInput(token.values[2 * j + 1], n.input_inverse_scale);
-    const std::int32_t acc =
-        n.pair.weight[2 * j] * x + n.pair.weight[2 * j + 1] * y + n.pair.bias[j];
-    pair[j] = internal::Finish<true>(acc, n.pair.multiplier[j]);
+    const std::int64_t x = QuantizeInput(token.values[2 * j], n.input_inverse_scale);
+    const std::int64_t y = QuantizeInput(token.values[2 * j + 1], n.input_inverse_scale);
+    const std::int64_t acc = n.pair.weight[2 * j] * x + n.pair.weight[2 * j + 1] * y +
+                             std::int64_t{n.pair.bias[j]} * (std::int64_t{1} << kInputFractionBits);
+    const std::int32_t v = Requantize(acc, n.pair.multiplier[j]);
+    pair[j] = SaturateToInt16(v < 0 ? 0 : v);
   }
   Run<true, kKind>(n.fc1, pair.data(), fc1.data());
   Run<true, kKind>(n.fc2, fc1.data(), fc2.data());
@@ -85,12 +88,13 @@ std::int32_t DecideWith(const QuantNetwork& n, const FixedTokenFeatures& current
 
 }  // namespace
 
-std::int16_t QuantizeInput(float x, float inverse_scale) noexcept {
+std::int32_t QuantizeInput(float x, float inverse_scale) noexcept {
   const float scaled = x * inverse_scale;
   if (!(scaled == scaled)) return 0;
-  if (scaled >= 32767.0F) return 32767;
-  if (scaled <= -32767.0F) return -32767;
-  return static_cast<std::int16_t>(std::lround(scaled));
+  if (scaled >= static_cast<float>(kInputMax)) return kInputMax;
+  if (scaled <= -static_cast<float>(kInputMax)) return -kInputMax;
+  // kInputMax < 2^23: every integer in range is a float, so the only rounding is lround's.
+  return static_cast<std::int32_t>(std::lround(scaled));
 }
 
 FixedEngine::FixedEngine(const QuantNetwork& network, KernelKind kernel)

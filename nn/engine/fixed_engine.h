@@ -1,5 +1,6 @@
-// The fixed-point inference engine: int16 weights, int16 activations, int32 accumulation, a
-// sigmoid table for the 2-token softmax and the output (nn/engine/requantize.h). Integer only
+// The fixed-point inference engine: int16 weights, int16 activations, int32 accumulation (the
+// input is int32 at a 2^8 finer step and the pair layer sums in int64, quantize.h), a sigmoid
+// table for the 2-token softmax and the output (nn/engine/requantize.h). Integer only
 // after the input quantisation, so a is bit-identical on x86-64 and aarch64. No allocation, no
 // exceptions after construction.
 #pragma once
@@ -42,7 +43,9 @@ class FixedEngine {
   std::unique_ptr<QuantNetwork> network_;  // layers repacked [in][out] for kOptimized
 };
 
-// The input quantisation of the fixed engine: round(x / s_input), saturated; NaN becomes 0.
-std::int16_t QuantizeInput(float x, float inverse_scale) noexcept;
+// The input quantisation of the fixed engine: round(x · inverse_scale) with inverse_scale =
+// 2^kInputFractionBits / s_input, saturated to ±kInputMax (the int16 range of s_input); NaN
+// becomes 0.
+std::int32_t QuantizeInput(float x, float inverse_scale) noexcept;
 
 }  // namespace doa::nn

@@ -37,7 +37,8 @@ double WeightScale(std::span<const float> row, float bias, double input_scale) {
 
 template <int kIn, int kOut>
 Status QuantizeLayer(const char* name, const LinearWeights<kIn, kOut>& src, float input_scale,
-                     double output_scale, QuantLinear<kIn, kOut>* dst) {
+                     double output_scale, QuantLinear<kIn, kOut>* dst,
+                     int input_fraction_bits = 0) {
   const auto s_in = static_cast<double>(input_scale);
   for (int o = 0; o < kOut; ++o) {
     const auto row = static_cast<std::size_t>(o) * kIn;
@@ -61,7 +62,10 @@ Status QuantizeLayer(const char* name, const LinearWeights<kIn, kOut>& src, floa
                    std::to_string(input_scale) + ": recalibrate"};
     }
     dst->bias[channel] = static_cast<std::int32_t>(bias);
-    if (!QuantizeMultiplier(accumulator_scale / output_scale, &dst->multiplier[channel])) {
+    // The accumulator is at s_in · 2^-bits · s_w when the input is that much finer (the pair
+    // layer: its bias is shifted up by `bits` when summed, fixed_engine.cc).
+    const double multiplier = std::ldexp(accumulator_scale, -input_fraction_bits) / output_scale;
+    if (!QuantizeMultiplier(multiplier, &dst->multiplier[channel])) {
       return Error{std::string("quantize: ") + name + " channel " + std::to_string(o) +
                    " has a rescale factor outside [2^-69, 2^30]"};
     }
@@ -77,7 +81,8 @@ Result<std::unique_ptr<QuantNetwork>> QuantizeNetwork(const NetworkWeights& w) {
     return Error{"quantize: the weights have no activation scales (calibrate before quantising)"};
   }
   auto q = std::make_unique<QuantNetwork>();
-  q->input_inverse_scale = 1.0F / ScaleOf(m, Activation::kInputs);
+  // The power of two is exact: the same float on every platform.
+  q->input_inverse_scale = std::ldexp(1.0F / ScaleOf(m, Activation::kInputs), kInputFractionBits);
   const auto s = [&](Activation a) { return ScaleOf(m, a); };
   const auto d = [&](Activation a) { return static_cast<double>(ScaleOf(m, a)); };
   const double logit_scale = std::ldexp(1.0, -kLogitFractionBits);
@@ -85,7 +90,8 @@ Result<std::unique_ptr<QuantNetwork>> QuantizeNetwork(const NetworkWeights& w) {
   const auto run = [&](Status next) {
     if (status && !next) status = next;
   };
-  run(QuantizeLayer("pair", w.pair, s(Activation::kInputs), d(Activation::kPairOut), &q->pair));
+  run(QuantizeLayer("pair", w.pair, s(Activation::kInputs), d(Activation::kPairOut), &q->pair,
+                    kInputFractionBits));
   run(QuantizeLayer("fc1", w.fc1, s(Activation::kPairOut), d(Activation::kFc1Out), &q->fc1));
   run(QuantizeLayer("fc2", w.fc2, s(Activation::kFc1Out), d(Activation::kFc2Out), &q->fc2));
   run(QuantizeLayer("neck1", w.neck1, s(Activation::kFc2Out), d(Activation::kNeck1Out), &q->neck1));

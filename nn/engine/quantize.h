@@ -38,8 +38,20 @@ struct QuantLinear {
   std::array<QuantMultiplier, static_cast<std::size_t>(kOut)> multiplier{};
 };
 
+// The input is int32 at s_input · 2^-8, not int16 at s_input. On the retrained agent the int16
+// input step (s_input = 7.2e-4 scaled, 7e-5 m) alone moved a by 2.9e-3 (budget 2e-3), 2.5e-3 of
+// it from the widest feature, p_z x (range 11.8; the narrow p_z y, range 1.4: 6.7e-4), so
+// per-feature scales would not help; a finer step does (2^-8: 1.4e-5; doa-nn-parity-probe,
+// nn/README.md). Only the pair layer sees the input, 2 products per output, so it sums in
+// int64: |acc| ≤ 2 · 32767 · kInputMax + 2^31 · 2^8 < 2^41, no bound to check; +1.6 %
+// instructions per inference. The saturation range stays ±32767 · s_input (headroom 2).
+inline constexpr int kInputFractionBits = 8;
+inline constexpr std::int32_t kInputMax = 32767 << kInputFractionBits;
+
 struct QuantNetwork {
-  float input_inverse_scale = 0.0F;  // 1 / s_input: q_input = round(x · this)
+  // 2^kInputFractionBits / s_input: q_input = round(x · this), an int32 at s_input · 2^-8.
+  float input_inverse_scale = 0.0F;
+  // Its bias is at s_input · s_w (as every layer's), its multiplier at s_input · 2^-8 · s_w.
   QuantLinear<2, kPoints> pair;
   QuantLinear<kPoints, kFc1> fc1;
   QuantLinear<kFc1, kFc2> fc2;

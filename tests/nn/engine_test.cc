@@ -182,10 +182,10 @@ TEST(SigmoidTableTest, MatchesTheSigmoidWithinOneAndAHalfLsb) {
 TEST(QuantizeInputTest, RoundsAndSaturates) {
   EXPECT_EQ(QuantizeInput(1.5F, 1.0F), 2);
   EXPECT_EQ(QuantizeInput(-1.5F, 1.0F), -2);
-  EXPECT_EQ(QuantizeInput(1e9F, 1.0F), 32767);
-  EXPECT_EQ(QuantizeInput(-1e9F, 1.0F), -32767);
+  EXPECT_EQ(QuantizeInput(1e9F, 1.0F), kInputMax);
+  EXPECT_EQ(QuantizeInput(-1e9F, 1.0F), -kInputMax);
   EXPECT_EQ(QuantizeInput(NAN, 1.0F), 0);
-  EXPECT_EQ(QuantizeInput(INFINITY, 1.0F), 32767);
+  EXPECT_EQ(QuantizeInput(INFINITY, 1.0F), kInputMax);
 }
 
 std::array<Pose2D, kParticles> Cloud(std::mt19937& prng, const Pose2D& centre, double sigma) {

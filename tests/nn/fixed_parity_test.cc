@@ -17,6 +17,7 @@
 #include "common/source_paths.h"
 #include "nn/engine/fixed_engine.h"
 #include "nn/engine/float_engine.h"
+#include "nn/engine/float_reference.h"
 #include "nn/engine/normalize.h"
 #include "nn/engine/quantize.h"
 #include "nn/weights/network_file.h"
@@ -82,28 +83,126 @@ TEST(FixedParityTest, HighGainNetworkBeyondTheCalibrationRange) {
   EXPECT_GT(p.max_a - p.min_a, 0.25) << "the network must be sensitive for this test to mean much";
 }
 
-// One update's clouds as the filter produces them (spreads and p_z offsets of the recorded
-// training states, |input| up to ~7 = 0.7 m): p_u around the robot, p_z shifted and noisy.
+// A token whose features span ranges 50× apart: particle offsets from the centroid up to 11
+// (scaled) along the heading (the retrained agent's recorded states reach 11.8) but 0.22
+// across it, and p_z a small shift of p_u. The one per-tensor input scale is set by the
+// along-heading features, so the across-heading ones keep only ~10 bits at int16.
+TokenInput ElongatedCloudToken(std::mt19937& prng) {
+  std::uniform_real_distribution<float> along(-11.0F, 11.0F);
+  std::uniform_real_distribution<float> across(-0.22F, 0.22F);
+  std::uniform_real_distribution<float> shift(-0.3F, 0.3F);
+  TokenInput token;
+  for (std::size_t i = 0; i < kParticles; ++i) {
+    const float u_x = along(prng);
+    const float u_y = across(prng);
+    token.values[4 * i] = u_x + shift(prng);             // p_z x
+    token.values[4 * i + 1] = u_y + 0.1F * shift(prng);  // p_z y
+    token.values[4 * i + 2] = u_x;                       // p_u x
+    token.values[4 * i + 3] = u_y;                       // p_u y
+  }
+  return token;
+}
+
+// The retrained agent's miss (3.99e-3, nn/README.md): one per-tensor int16 input scale for
+// features of very different ranges made the input rounding the dominant error on a. Gain-2
+// network whose pair layer weights the narrow across-heading features 40× and the wide ones ½×
+// (a trained pair layer balances its inputs the same way), calibrated and evaluated on the
+// same distribution (no extrapolation). int16 inputs at s_input (the engine before): 2.59e-3,
+// fails; int32 inputs at s_input · 2^-8: 1.49e-3.
+TEST(FixedParityTest, InputFeaturesWithDifferentRanges) {
+  std::mt19937 prng(42);
+  std::vector<TokenPair> calibration(64);
+  for (TokenPair& s : calibration) {
+    s.previous = ElongatedCloudToken(prng);
+    s.current = ElongatedCloudToken(prng);
+  }
+  std::unique_ptr<NetworkWeights> weights = testing::RandomNetwork(prng, calibration);
+  for (std::size_t l = 0; l <= 10; ++l) {
+    for (float& w : Layer(*weights, l).weight) w *= 2.0F;
+  }
+  for (std::size_t j = 0; j < kPoints; ++j) {
+    weights->pair.weight[2 * j] *= 0.5F;
+    weights->pair.weight[2 * j + 1] *= 40.0F;
+  }
+  CalibrateActivationScales(calibration, weights.get());
+  std::vector<TokenPair> states(200);
+  for (TokenPair& s : states) {
+    s.previous = ElongatedCloudToken(prng);
+    s.current = ElongatedCloudToken(prng);
+  }
+  const Parity p = ExpectParity(*weights, states, "different input ranges");
+  EXPECT_GT(p.max_a - p.min_a, 0.25) << "the network must be sensitive for this test to mean much";
+}
+
+// One update's clouds as the filter produces them, in the robot frame: p_u spread along the
+// heading up to 10× more than across it, p_z = p_u + a shift + per-particle noise (ranges of
+// the retrained agent's 600 recorded states, build/s12/train-shipped/final/states.bin: spread
+// std along 0.03 m median / 0.45 m max, across 0.01 / 0.05 m; p_z − p_u mean along ≤ 0.15 m,
+// across ≤ 0.04 m; noise std along 0.03 / 0.1 m). The session-9 generator drew isotropic
+// clouds with lateral shifts up to 0.15 m: the retrained agent never saw those, its calibrated
+// neck/attention ranges overflow by up to 1.4× there, and no engine can match float then.
 TokenInput FilterLikeToken(std::mt19937& prng) {
   std::uniform_real_distribution<double> position(-20.0, 20.0);
   std::uniform_real_distribution<double> angle(-3.1, 3.1);
-  std::uniform_real_distribution<double> spread(0.005, 0.15);
-  std::uniform_real_distribution<double> offset(-0.15, 0.15);
+  std::uniform_real_distribution<double> along_spread(0.002, 0.3);
+  std::uniform_real_distribution<double> across_ratio(0.1, 1.0);
+  std::uniform_real_distribution<double> along_shift(-0.15, 0.15);
+  std::uniform_real_distribution<double> across_shift(-0.04, 0.04);
+  std::uniform_real_distribution<double> noise(0.002, 0.08);
   std::normal_distribution<double> unit(0.0, 1.0);
   const Pose2D robot{position(prng), position(prng), angle(prng)};
-  const double sigma_u = spread(prng);
-  const double sigma_z = spread(prng) * 0.5;
-  const double shift_x = offset(prng);
-  const double shift_y = offset(prng);
+  const double sigma_along = along_spread(prng);
+  const double sigma_across = std::min(sigma_along * across_ratio(prng), 0.04);
+  const double shift_along = along_shift(prng);
+  const double shift_across = across_shift(prng);
+  const double sigma_z = noise(prng);
+  const double c = std::cos(robot.yaw_rad);
+  const double s = std::sin(robot.yaw_rad);
+  const auto at = [&](double along, double across, double yaw) {
+    return Pose2D{robot.x_m + c * along - s * across, robot.y_m + s * along + c * across, yaw};
+  };
   std::array<Pose2D, kParticles> motion;
   std::array<Pose2D, kParticles> matched;
   for (std::size_t i = 0; i < kParticles; ++i) {
-    motion[i] = {robot.x_m + sigma_u * unit(prng), robot.y_m + sigma_u * unit(prng),
-                 robot.yaw_rad + 0.02 * unit(prng)};
-    matched[i] = {motion[i].x_m + shift_x + sigma_z * unit(prng),
-                  motion[i].y_m + shift_y + sigma_z * unit(prng), motion[i].yaw_rad};
+    const double along = sigma_along * unit(prng);
+    const double across = sigma_across * unit(prng);
+    const double yaw = robot.yaw_rad + 0.02 * unit(prng);
+    motion[i] = at(along, across, yaw);
+    matched[i] = at(along + shift_along + sigma_z * unit(prng),
+                    across + shift_across + 0.3 * sigma_z * unit(prng), yaw);
   }
   return BuildToken(motion, matched, kDefaultInputScalePerM);
+}
+
+// The largest share of its int16 range any activation of the float reference uses on s (> 1:
+// the fixed engine saturates there, a calibration miss no arithmetic can undo).
+float RangeUse(const NetworkWeights& w, const TokenPair& s) {
+  float use = 0.0F;
+  const auto track = [&](Activation a, const auto& values) {
+    const float limit = 32767.0F * w.metadata.activation_scales[static_cast<std::size_t>(a)];
+    for (const float v : values) use = std::max(use, std::fabs(v) / limit);
+  };
+  TokenTrace current;
+  TokenTrace previous;
+  DecisionTrace decision;
+  ReferenceEncode(w, s.current, &current);
+  ReferenceEncode(w, s.previous, &previous);
+  ReferenceDecide(w, current, previous, &decision);
+  for (const TokenTrace* t : {&current, &previous}) {
+    track(Activation::kPairOut, t->pair);
+    track(Activation::kFc1Out, t->fc1);
+    track(Activation::kFc2Out, t->fc2);
+    track(Activation::kNeck1Out, t->neck1);
+    track(Activation::kNeck2Out, t->neck2);
+    track(Activation::kQueryOut, t->query);
+    track(Activation::kKeyOut, t->key);
+    track(Activation::kValueOut, t->value);
+  }
+  track(Activation::kInputs, s.current.values);
+  track(Activation::kInputs, s.previous.values);
+  track(Activation::kAttentionOutput, decision.attention_out);
+  track(Activation::kPolicyHiddenOut, decision.pol1);
+  return use;
 }
 
 TEST(FixedParityTest, ShippedAgentOnFilterLikeClouds) {
@@ -113,11 +212,21 @@ TEST(FixedParityTest, ShippedAgentOnFilterLikeClouds) {
   ASSERT_TRUE(weights.ok()) << weights.error().message;
   if (!IsCalibrated((*weights)->metadata)) GTEST_SKIP() << path << " has no activation scales";
   std::mt19937 prng(42);
-  std::vector<TokenPair> states(300);
-  for (TokenPair& s : states) {
+  std::vector<TokenPair> states;
+  int outside = 0;
+  for (int tries = 0; tries < 3000 && states.size() < 300; ++tries) {
+    TokenPair s;
     s.previous = FilterLikeToken(prng);
     s.current = FilterLikeToken(prng);
+    if (RangeUse(**weights, s) <= 1.0F) {
+      states.push_back(s);
+    } else {
+      ++outside;
+    }
   }
+  std::printf("shipped agent: %d filter-like states outside its calibrated ranges skipped\n",
+              outside);
+  ASSERT_EQ(states.size(), 300U) << "the calibration covers too few filter-like states";
   ExpectParity(**weights, states, "shipped agent");
 }
 

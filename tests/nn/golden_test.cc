@@ -21,7 +21,7 @@ constexpr double kFloatBudget = 1e-5;   // |a_engine − a_torch|, float engines
 constexpr double kFixedBudget = 2e-3;   // |a_fixed − a_torch|, fixed-point engine
 constexpr double kCriticBudget = 1e-4;  // critic value, float reference vs torch (double)
 // FNV-1a 64 of every golden case's fixed-point query/key/value features and a in Q15.
-constexpr std::uint64_t kExpectedFixedHash = 0x481e8836a2d314a8ULL;
+constexpr std::uint64_t kExpectedFixedHash = 0x1be0d0b496fbf6feULL;
 
 class GoldenTest : public ::testing::Test {
  protected:
