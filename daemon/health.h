@@ -44,6 +44,8 @@ struct LidarHealth {
   Counter parse_errors;     // resynchronisations of the M10P parser (bad length, tail, garbage)
   Counter discarded_bytes;  // bytes the parser threw away while resynchronising
   Counter short_scans;      // fragments too short to be a scan (start-up, around a dropout)
+  Counter gaps;             // revolutions cut short by a silence > max_packet_gap (or a stamp
+                            // regression): the assembler emits what it had as its own scan
   Counter read_errors;      // failed reads / reopen attempts of the port
   Counter scan_drops;       // revolutions lost to a full queue (copied from the queue)
   Gauge<std::int64_t> last_scan_wall_ns;  // 0: none yet

@@ -67,6 +67,7 @@ void LidarReader::PublishCounters() {
   health_.parse_errors.Set(parser.resyncs);
   health_.discarded_bytes.Set(parser.discarded_bytes);
   health_.short_scans.Set(decoder_.assembler().stats().short_scans_dropped);
+  health_.gaps.Set(decoder_.assembler().stats().gaps);
 }
 
 std::string LidarReader::LastError() const {

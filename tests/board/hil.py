@@ -515,7 +515,8 @@ class Run:
             status.update({k: v for k, v in line.items() if k != "_words"})
         if status:
             player = (self.results.get("can-player") or [{}])[-1]
-            keys = ("lidar_bytes", "lidar_scans", "scan_drops", "lidar_parse_errors", "can_frames",
+            keys = ("lidar_bytes", "lidar_scans", "scan_drops", "lidar_parse_errors", "lidar_gaps",
+                    "can_frames",
                     "odometry_samples", "odometry_drops", "slam_scans", "slam_updates",
                     "update_ms_max")
             log("daemon read: " + " ".join(f"{k}={status.get(k, '?')}" for k in keys) +

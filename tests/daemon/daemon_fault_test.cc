@@ -179,6 +179,7 @@ TEST(DaemonFaults, GarbageAndSilenceOnTheLidarLine) {
   ASSERT_TRUE(last.ok());
   EXPECT_GE(Field(last->fields, "lidar_parse_errors"), 2U);
   EXPECT_GE(Field(last->fields, "lidar_discarded_bytes"), 3000U);
+  EXPECT_GE(Field(last->fields, "lidar_gaps"), 1U) << "the 1.8 s silence is a packet gap";
   EXPECT_GE(Field(last->fields, "slam_scans"), 20U);
   EXPECT_TRUE(LoadMap(dir.File("out/map.yaml")).ok());
 }
