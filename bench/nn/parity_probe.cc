@@ -12,6 +12,7 @@
 //      which combines them all. "activation inputs int16" is the int16 input of the engine
 //      before that change.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -19,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "nn/engine/calibrate.h"
 #include "nn/engine/fixed_engine.h"
 #include "nn/engine/float_engine.h"
 #include "nn/engine/float_reference.h"
@@ -178,37 +180,6 @@ void ToEngineWeights(const QuantLinear<kIn, kOut>& q, double s_in, double s_out,
   }
 }
 
-template <class Values>
-void TrackMax(const Values& values, float* max_abs) {
-  for (const float v : values) *max_abs = std::max(*max_abs, std::fabs(v));
-}
-
-// Largest |value| of every activation, as CalibrateActivationScales measures them.
-void TrackActivations(const NetworkWeights& w, const TokenPair& s,
-                      std::array<float, kActivationCount>* m) {
-  const auto at = [&](Activation a) { return &(*m)[static_cast<std::size_t>(a)]; };
-  TokenTrace current;
-  TokenTrace previous;
-  DecisionTrace decision;
-  ReferenceEncode(w, s.current, &current);
-  ReferenceEncode(w, s.previous, &previous);
-  ReferenceDecide(w, current, previous, &decision);
-  for (const TokenTrace* t : {&current, &previous}) {
-    TrackMax(t->pair, at(Activation::kPairOut));
-    TrackMax(t->fc1, at(Activation::kFc1Out));
-    TrackMax(t->fc2, at(Activation::kFc2Out));
-    TrackMax(t->neck1, at(Activation::kNeck1Out));
-    TrackMax(t->neck2, at(Activation::kNeck2Out));
-    TrackMax(t->query, at(Activation::kQueryOut));
-    TrackMax(t->key, at(Activation::kKeyOut));
-    TrackMax(t->value, at(Activation::kValueOut));
-  }
-  TrackMax(s.current.values, at(Activation::kInputs));
-  TrackMax(s.previous.values, at(Activation::kInputs));
-  TrackMax(decision.attention_out, at(Activation::kAttentionOutput));
-  TrackMax(decision.pol1, at(Activation::kPolicyHiddenOut));
-}
-
 // Calls f(float layer, its quantised twin, input scale, output scale) for layer `index` of
 // kLayers (0..10, the inference layers), with the scales quantize.cc uses.
 template <class F>
@@ -276,7 +247,7 @@ int Run(const std::string& weights_path, const std::string& states_path) {
 
   std::array<std::array<float, kActivationCount>, 2> max_abs{};  // [calibration, held out]
   for (std::size_t i = 0; i < states->size(); ++i) {
-    TrackActivations(w, (*states)[i].observation, &max_abs[i % 2]);
+    TrackActivationMaxAbs(w, (*states)[i].observation, &max_abs[i % 2]);
   }
   std::printf("activation   scale       max|v| calib  max|v| held  held / int16 range\n");
   for (std::size_t a = 0; a < kActivationCount; ++a) {

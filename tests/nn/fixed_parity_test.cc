@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +16,7 @@
 
 #include "common/pose2d.h"
 #include "common/source_paths.h"
+#include "nn/engine/calibrate.h"
 #include "nn/engine/fixed_engine.h"
 #include "nn/engine/float_engine.h"
 #include "nn/engine/float_reference.h"
@@ -177,31 +179,12 @@ TokenInput FilterLikeToken(std::mt19937& prng) {
 // The largest share of its int16 range any activation of the float reference uses on s (> 1:
 // the fixed engine saturates there, a calibration miss no arithmetic can undo).
 float RangeUse(const NetworkWeights& w, const TokenPair& s) {
+  std::array<float, kActivationCount> max_abs{};
+  TrackActivationMaxAbs(w, s, &max_abs);
   float use = 0.0F;
-  const auto track = [&](Activation a, const auto& values) {
-    const float limit = 32767.0F * w.metadata.activation_scales[static_cast<std::size_t>(a)];
-    for (const float v : values) use = std::max(use, std::fabs(v) / limit);
-  };
-  TokenTrace current;
-  TokenTrace previous;
-  DecisionTrace decision;
-  ReferenceEncode(w, s.current, &current);
-  ReferenceEncode(w, s.previous, &previous);
-  ReferenceDecide(w, current, previous, &decision);
-  for (const TokenTrace* t : {&current, &previous}) {
-    track(Activation::kPairOut, t->pair);
-    track(Activation::kFc1Out, t->fc1);
-    track(Activation::kFc2Out, t->fc2);
-    track(Activation::kNeck1Out, t->neck1);
-    track(Activation::kNeck2Out, t->neck2);
-    track(Activation::kQueryOut, t->query);
-    track(Activation::kKeyOut, t->key);
-    track(Activation::kValueOut, t->value);
+  for (std::size_t i = 0; i < max_abs.size(); ++i) {
+    use = std::max(use, max_abs[i] / (32767.0F * w.metadata.activation_scales[i]));
   }
-  track(Activation::kInputs, s.current.values);
-  track(Activation::kInputs, s.previous.values);
-  track(Activation::kAttentionOutput, decision.attention_out);
-  track(Activation::kPolicyHiddenOut, decision.pol1);
   return use;
 }
 
