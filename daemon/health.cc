@@ -79,7 +79,7 @@ std::string HealthTracker::StatusLine(const Health& h, std::int64_t now_ns,
       "status state={} "
       "lidar={} lidar_hz={:.2f} lidar_age_ms={:.1f} lidar_bytes={} lidar_scans={} "
       "lidar_parse_errors={} lidar_discarded_bytes={} short_scans={} lidar_gaps={} "
-      "lidar_read_errors={} "
+      "lidar_restamped={} lidar_restamp_max_ms={:.1f} lidar_read_errors={} "
       "scan_drops={} "
       "odometry={} odometry_hz={:.2f} odometry_age_ms={:.1f} can_frames={} odometry_samples={} "
       "can_decode_errors={} odometry_rejected={} can_read_errors={} odometry_drops={} "
@@ -88,8 +88,9 @@ std::string HealthTracker::StatusLine(const Health& h, std::int64_t now_ns,
       "update_ms={:.2f} update_ms_max={:.2f} slam_age_ms={:.1f}",
       overall_state, InputStateName(lidar_state_), lidar_rate_hz_,
       AgeMs(l.last_scan_wall_ns.Get(), now_ns), l.bytes.Get(), l.scans.Get(), l.parse_errors.Get(),
-      l.discarded_bytes.Get(), l.short_scans.Get(), l.gaps.Get(), l.read_errors.Get(),
-      l.scan_drops.Get(), InputStateName(odometry_state_), odometry_rate_hz_,
+      l.discarded_bytes.Get(), l.short_scans.Get(), l.gaps.Get(), l.restamped.Get(),
+      static_cast<double>(l.restamp_max_ns.Get()) * 1e-6, l.read_errors.Get(), l.scan_drops.Get(),
+      InputStateName(odometry_state_), odometry_rate_hz_,
       AgeMs(o.last_sample_wall_ns.Get(), now_ns), o.frames.Get(), o.samples.Get(),
       o.decode_errors.Get(), o.rejected.Get(), o.read_errors.Get(), o.sample_drops.Get(),
       s.scans_processed.Get(), s.updates.Get(), update_rate_hz_, s.resamples.Get(),

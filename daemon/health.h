@@ -46,8 +46,11 @@ struct LidarHealth {
   Counter short_scans;      // fragments too short to be a scan (start-up, around a dropout)
   Counter gaps;             // revolutions cut short by a silence > max_packet_gap (or a stamp
                             // regression): the assembler emits what it had as its own scan
-  Counter read_errors;      // failed reads / reopen attempts of the port
-  Counter scan_drops;       // revolutions lost to a full queue (copied from the queue)
+  Counter restamped;        // revolutions read out of a backlog whose stamps were moved earlier
+                            // by more than 1 ms (drivers/m10p/backlog_restamper.h)
+  Gauge<std::int64_t> restamp_max_ns;  // the largest such move
+  Counter read_errors;                 // failed reads / reopen attempts of the port
+  Counter scan_drops;                  // revolutions lost to a full queue (copied from the queue)
   Gauge<std::int64_t> last_scan_wall_ns;  // 0: none yet
   Counter heartbeat;                      // loop iterations: the watchdog checks it moves
 };

@@ -15,7 +15,8 @@ LidarReader::LidarReader(std::unique_ptr<m10p::ByteSource> source,
       options_(options),
       scans_(scans),
       health_(health),
-      decoder_(options.assembler) {}
+      decoder_(options.assembler),
+      restamper_(*this, options.restamper) {}
 
 void LidarReader::Run(const std::atomic<bool>& stop) {
   stop_ = &stop;
@@ -32,15 +33,21 @@ void LidarReader::Run(const std::atomic<bool>& stop) {
       }
       // The source reconnects by itself; a decoder state from before the gap is stale.
       decoder_.Reset();
+      restamper_.Reset();
       continue;
     }
     if (read->status == m10p::ReadStatus::kData) {
       health_.bytes.Add(read->bytes);
       decoder_.Feed(std::span<const std::uint8_t>(buffer.data(), read->bytes), read->stamp_ns,
-                    *this);
+                    restamper_);
+      PublishCounters();
+    } else if (read->status == m10p::ReadStatus::kTimeout) {
+      // Nothing arrived for a read timeout, so nothing is queued behind a held revolution.
+      restamper_.ReleaseAll();
       PublishCounters();
     } else if (read->status == m10p::ReadStatus::kEndOfStream) {
-      decoder_.Flush(*this);
+      decoder_.Flush(restamper_);
+      restamper_.ReleaseAll();
       PublishCounters();
       ended_.store(true, std::memory_order_release);
       return;
@@ -68,6 +75,8 @@ void LidarReader::PublishCounters() {
   health_.discarded_bytes.Set(parser.discarded_bytes);
   health_.short_scans.Set(decoder_.assembler().stats().short_scans_dropped);
   health_.gaps.Set(decoder_.assembler().stats().gaps);
+  health_.restamped.Set(restamper_.stats().restamped_scans);
+  health_.restamp_max_ns.Set(restamper_.stats().max_shift_ns);
 }
 
 std::string LidarReader::LastError() const {

@@ -1,7 +1,7 @@
 // The lidar thread: bytes from a ByteSource (serial port, fd/pty, replay) through the M10P
-// decoder (parser + scan assembler) into the scan channel to the SLAM thread. Counts bytes,
-// scans, parser resynchronisations, read errors and drops; never blocks on the SLAM thread
-// (except in a lossless replay, where waiting is the point).
+// decoder (parser + scan assembler) and the backlog restamper into the scan channel to the SLAM
+// thread. Counts bytes, scans, parser resynchronisations, read errors and drops; never blocks on
+// the SLAM thread (except in a lossless replay, where waiting is the point).
 #pragma once
 
 #include <atomic>
@@ -13,6 +13,7 @@
 #include "common/laser_scan.h"
 #include "daemon/channel.h"
 #include "daemon/health.h"
+#include "drivers/m10p/backlog_restamper.h"
 #include "drivers/m10p/byte_source.h"
 #include "drivers/m10p/m10p_decoder.h"
 
@@ -27,6 +28,7 @@ struct ReceivedScan {
 
 struct LidarReaderOptions {
   m10p::ScanAssemblerOptions assembler;
+  m10p::BacklogRestamperOptions restamper;
   std::chrono::milliseconds read_timeout{50};
   bool lossless = false;  // wait for room in the channel instead of dropping
 };
@@ -57,6 +59,9 @@ class LidarReader final : private m10p::ScanSink {
   Channel<ReceivedScan>& scans_;
   LidarHealth& health_;
   m10p::M10pDecoder decoder_;
+  // Between the decoder and OnScan: revolutions that arrived in a backlog get their sample
+  // times back before the SLAM thread looks up odometry at them.
+  m10p::BacklogRestamper restamper_;
   const std::atomic<bool>* stop_ = nullptr;
   ReceivedScan outgoing_;  // the copy handed to the channel (16 kB: not on the stack)
   std::atomic<bool> ended_{false};

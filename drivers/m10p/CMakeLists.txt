@@ -2,6 +2,7 @@
 # sources that touch file descriptors and libserialport.
 doa_library(NAME doa_m10p
   SOURCES m10p_packet.cc m10p_geometry.cc m10p_parser.cc scan_assembler.cc m10p_decoder.cc
+          backlog_restamper.cc
           m10p_stream_writer.cc m10p_index.cc
   PUBLIC_DEPS doa::common)
 

@@ -516,7 +516,7 @@ class Run:
         if status:
             player = (self.results.get("can-player") or [{}])[-1]
             keys = ("lidar_bytes", "lidar_scans", "scan_drops", "lidar_parse_errors", "lidar_gaps",
-                    "can_frames",
+                    "lidar_restamped", "lidar_restamp_max_ms", "can_frames",
                     "odometry_samples", "odometry_drops", "slam_scans", "slam_updates",
                     "update_ms_max")
             log("daemon read: " + " ".join(f"{k}={status.get(k, '?')}" for k in keys) +

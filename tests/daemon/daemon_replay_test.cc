@@ -148,6 +148,66 @@ TEST(DaemonReplay, LosslessReplayEqualsTheOfflineReference) {
   EXPECT_LE(std::count(extra.begin(), extra.end(), '\n'), 1) << extra;
 }
 
+// A reader or transport stall: the packets sampled during one second of a turn reach the
+// daemon together when it ends, all stamped within a few milliseconds (what the emulated board
+// showed when its host fell behind). The daemon must give those revolutions their sample times
+// back (drivers/m10p/backlog_restamper.h) — otherwise the SLAM thread takes one odometry pose
+// for a dozen scans sampled over a second — and then follow the same route as without the stall.
+TEST(DaemonReplay, BacklogAfterAStallGetsItsSampleTimesBack) {
+  TempDir dir;
+  TinyReplayOptions options;
+  options.angular_velocity_radps = 0.5;  // turning: a stamp a second late is 0.5 rad wrong
+  ASSERT_TRUE(WriteTinyReplay(dir.File("replay"), options).ok());
+  ASSERT_TRUE(WriteTinyReplay(dir.File("stalled"), options).ok());
+  Result<std::vector<m10p::PacketRecord>> records =
+      m10p::ReadM10pIndexFile(dir.File("stalled/m10p.index"));
+  ASSERT_TRUE(records.ok()) << records.error().message;
+  const std::int64_t stall_begin_ns = records->front().stamp_ns + SecondsToNs(1.0);
+  const std::int64_t stall_end_ns = stall_begin_ns + SecondsToNs(1.0);
+  std::size_t delayed = 0;
+  for (m10p::PacketRecord& record : *records) {
+    if (record.stamp_ns >= stall_begin_ns && record.stamp_ns < stall_end_ns) {
+      record.stamp_ns = stall_end_ns + static_cast<std::int64_t>(delayed++) * 10'000;
+    }
+  }
+  ASSERT_GT(delayed, 250U) << "a second of packets (288/s)";
+  ASSERT_TRUE(m10p::WriteM10pIndexFile(dir.File("stalled/m10p.index"), *records).ok());
+
+  for (const char* name : {"replay", "stalled"}) {
+    const RunOptions run = ReplayRun(dir.File(name), dir.File(std::string("out-") + name), true);
+    ASSERT_EQ(WaitForExit(ForkDaemon(run), kRunTimeout), std::optional<int>(0)) << name;
+  }
+  const Trajectory steady = ReadTrajectory(dir.File("out-replay/trajectory.tum"));
+  const Trajectory stalled = ReadTrajectory(dir.File("out-stalled/trajectory.tum"));
+  ASSERT_GT(steady.size(), 30U);
+  // Every revolution of each run has one of the other run within the restamper's slack (5 % of
+  // a revolution per revolution of backlog): none kept a stamp from the stall's end, and none
+  // of the stall's second is missing.
+  const auto worst_nearest_s = [](const Trajectory& from, const Trajectory& to) {
+    double worst_s = 0.0;
+    for (const StampedPose& pose : from) {
+      double nearest_s = 1e9;
+      for (const StampedPose& other : to) {
+        nearest_s = std::min(nearest_s, std::abs(other.stamp_s - pose.stamp_s));
+      }
+      worst_s = std::max(worst_s, nearest_s);
+    }
+    return worst_s;
+  };
+  const double worst_stamp_s =
+      std::max(worst_nearest_s(stalled, steady), worst_nearest_s(steady, stalled));
+  EXPECT_LT(worst_stamp_s, 0.06) << "a revolution kept a stamp from the stall's end";
+  ExpectFollowsTheRoute(stalled, options, 0.05, 0.03);
+
+  std::istringstream log(ReadText(dir.File("out-stalled/status.log")));
+  std::string line;
+  std::string last;
+  while (std::getline(log, line)) last = line;
+  const std::size_t at = last.find("lidar_restamped=");
+  ASSERT_NE(at, std::string::npos) << last;
+  EXPECT_GE(std::stoul(last.substr(at + 16)), 10U) << last;
+}
+
 // The lidar bytes go through a pty at the rate m10p.index gives, into the daemon's `fd`
 // source; the CAN log is paced on the same schedule and stamped on receipt. Receive stamps
 // jitter by scheduling delays here, so the result is compared with the lossless replay within

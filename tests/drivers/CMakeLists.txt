@@ -7,7 +7,7 @@ doa_test(NAME can_odom_protocol_test
   SOURCES agilex_frames_test.cc candump_log_test.cc wheel_odometry_test.cc
   DEPS doa::can_odom)
 doa_test(NAME m10p_decoder_test
-  SOURCES m10p_parser_test.cc scan_assembler_test.cc
+  SOURCES m10p_parser_test.cc scan_assembler_test.cc backlog_restamper_test.cc
   DEPS doa::m10p)
 doa_test(NAME m10p_sources_test
   SOURCES byte_sources_test.cc replay_byte_source_test.cc

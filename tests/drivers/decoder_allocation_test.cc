@@ -1,11 +1,13 @@
 // The per-byte/per-scan path allocates nothing after construction: a counting global operator
-// new (this test binary only) brackets feeding many revolutions through the decoder.
+// new (this test binary only) brackets feeding many revolutions through the decoder and the
+// backlog restamper.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cstdlib>
 #include <new>
 
+#include "drivers/m10p/backlog_restamper.h"
 #include "drivers/m10p/m10p_decoder.h"
 #include "m10p_test_stream.h"
 
@@ -38,18 +40,25 @@ TEST(DecoderAllocationTest, FeedingRevolutionsAllocatesNothing) {
   bytes.insert(bytes.begin() + 5000, {0xA5, 0x5A, 0x00, 0x30, 0x01});  // and a resync
   M10pDecoder decoder;
   CountingSink sink;
+  BacklogRestamper restamper(sink);  // its hold is sized here, at construction
   const std::size_t before = g_allocations.load();
   ASSERT_GT(before, 0U) << "the counting operator new is not in use";
   for (std::size_t pos = 0; pos < bytes.size(); pos += 97) {
     const std::size_t n = std::min<std::size_t>(97, bytes.size() - pos);
+    // The middle third arrives as a backlog (all at the end of a stall), so the restamper
+    // holds and corrects revolutions too.
+    const std::size_t third = bytes.size() / 3;
+    const std::size_t stamp_pos = pos >= third && pos < 2 * third ? 2 * third + pos / 100 : pos;
     decoder.Feed(std::span<const std::uint8_t>(bytes.data() + pos, n),
-                 static_cast<std::int64_t>(pos) * 20'000, sink);
+                 static_cast<std::int64_t>(stamp_pos) * 20'000, restamper);
   }
-  decoder.Flush(sink);
+  decoder.Flush(restamper);
+  restamper.ReleaseAll();
   const std::size_t after = g_allocations.load();
   EXPECT_EQ(after, before);
   EXPECT_GT(sink.beams, 9U * 1667U);
   EXPECT_GE(decoder.parser().stats().resyncs, 1U);
+  EXPECT_GE(restamper.stats().restamped_scans, 2U);
 }
 
 }  // namespace
