@@ -78,14 +78,13 @@ test-fuzz: build-fuzz
 fuzz: build-fuzz
 	@./toolchain/run-fuzzers build/fuzz $$(( $(FUZZ_SECONDS) * 10 ))
 
-# Up to three attempts: the emulated board's timing is not deterministic, and on this tiny replay
-# a run whose filter makes 8 updates instead of 9 (2 resamples instead of 1) ends ~1 rad (57 deg)
-# off, RMSE ~1.7 m, while the same build passes at 0.01-0.02 m. Seen in 3 of the 6 attempts
-# of session 12 (both attempts of one CI run). Every failure stays in the log; this is a
-# workaround, not a fix: tests/board/README.md "Limits".
+# One retry: the emulated board's real time depends on the host's load (late CAN frames shift the
+# odometry under every scan: tests/board/README.md "Measured"). The failure that made session 12
+# allow three attempts (8 updates instead of 9, yaw ~1 rad off) was a backlog of lidar bytes
+# stamped on receipt; the daemon now restores their sample times (drivers/m10p "Backlogs",
+# tests/board/README.md "Limits"). Every failure stays in the log.
 test-board: build-aarch64 build-release
-	@./tests/board/run-board-test || { echo "test-board: attempt 1 FAILED; retrying (the failure above is real and unexplained)"; \
-	  ./tests/board/run-board-test; } || { echo "test-board: attempt 2 FAILED; last attempt"; \
+	@./tests/board/run-board-test || { echo "test-board: attempt 1 FAILED; one retry (the failure above is real: read it)"; \
 	  ./tests/board/run-board-test; }
 
 # Instruction counts per call on the emulated Cortex-A72 (-icount shift=0): tests/board/README.md.
