@@ -18,6 +18,14 @@ namespace {
 
 std::string Errno() { return std::strerror(errno); }
 
+// A kernel stamp older than this is taken for a wall-clock step (a Pi without RTC jumps by
+// days when NTP first syncs) and replaced by the read time. Not shorter: a reader that stalled
+// for over a second (seen on the emulated board under host load) would otherwise stamp its
+// oldest frames at read time and the younger ones at their kernel stamps, so its stamps would
+// run backwards and the odometry integrator would reject the younger frames (159 samples in
+// one HIL run).
+constexpr std::int64_t kMaxKernelStampAgeNs = 5'000'000'000;
+
 std::int64_t RealtimeNowNs() {
   timespec ts{};
   clock_gettime(CLOCK_REALTIME, &ts);
@@ -124,7 +132,7 @@ Result<ReadStatus> SocketCanFrameSource::Next(CanFrame& frame, std::chrono::mill
         const std::int64_t kernel_real_ns =
             static_cast<std::int64_t>(kernel.tv_sec) * 1'000'000'000 + kernel.tv_nsec;
         const std::int64_t age_ns = RealtimeNowNs() - kernel_real_ns;
-        if (age_ns >= 0 && age_ns < 1'000'000'000) stamp_ns = MonotonicNowNs() - age_ns;
+        if (age_ns >= 0 && age_ns < kMaxKernelStampAgeNs) stamp_ns = MonotonicNowNs() - age_ns;
       } else if (c->cmsg_type == SO_RXQ_OVFL) {
         std::uint32_t drops = 0;
         std::memcpy(&drops, CMSG_DATA(c), sizeof drops);

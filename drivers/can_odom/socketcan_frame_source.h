@@ -22,7 +22,7 @@ struct SocketCanOptions {
   std::vector<std::uint32_t> standard_ids;
   // Use the kernel's receive timestamp (SO_TIMESTAMPNS, CLOCK_REALTIME, converted to
   // CLOCK_MONOTONIC by the offset between the clocks measured at read time). When it is
-  // missing or implausible (> 1 s old or in the future: a wall-clock step), or when false,
+  // missing or implausible (> 5 s old or in the future: a wall-clock step), or when false,
   // the stamp is CLOCK_MONOTONIC taken right after recvmsg().
   bool kernel_timestamps = true;
 };

@@ -57,17 +57,15 @@ void BacklogRestamper::PropagateBackwards() {
     if (bound_ns >= earlier.first_ns) break;  // already consistent: so is everything before it
     earlier.first_ns = bound_ns;
   }
-  // Forwards: never before what was already released (a backlog longer than the slack allows,
-  // or a device faster than nominal), and never after receipt.
+  // Forwards: at least a sweep after the revolution before (one already released, when a
+  // backlog outgrew the hold or the device runs faster than nominal), and never after receipt.
   bool have_lower = have_released_;
-  std::int64_t lower_ns = last_released_first_ns_;
+  std::int64_t lower_ns = last_released_first_ns_ + last_released_spacing_ns_;
   for (std::size_t i = 0; i < held_count_; ++i) {
     Held& h = Slot(i);
-    if (have_lower && h.first_ns < lower_ns + kMinStepNs) {
-      h.first_ns = std::min(lower_ns + kMinStepNs, h.scan.first_stamp_ns);
-    }
+    if (have_lower && h.first_ns < lower_ns) h.first_ns = std::min(lower_ns, h.scan.first_stamp_ns);
     have_lower = true;
-    lower_ns = h.first_ns;
+    lower_ns = h.first_ns + std::max(kMinStepNs, MinSpacingNs(h.scan));
   }
 }
 
@@ -81,6 +79,7 @@ void BacklogRestamper::ReleaseOldest() {
   ++stats_.scans;
   have_released_ = true;
   last_released_first_ns_ = h.scan.first_stamp_ns;
+  last_released_spacing_ns_ = std::max(kMinStepNs, MinSpacingNs(h.scan));
   head_ = (head_ + 1) % held_.size();
   --held_count_;
   downstream_.OnScan(h.scan);

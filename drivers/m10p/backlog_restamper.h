@@ -33,8 +33,10 @@
 namespace doa::m10p {
 
 struct BacklogRestamperOptions {
-  // The most revolutions held while a backlog drains: 16 = 1.3 s of M10P data.
-  std::size_t max_held_scans = 16;
+  // The most revolutions held while a backlog drains: 32 = 2.7 s of M10P data (512 kB). The
+  // emulated board showed a 1.6 s backlog of 20 revolutions under host load; a real FTDI
+  // adapter overflows earlier (loses bytes instead).
+  std::size_t max_held_scans = 32;
   // The M10P's sample period (20 000 points/s).
   std::int64_t point_period_ns = 50'000;
   // Fraction of a revolution's sweep time kept between consecutive first stamps: below 1 so a
@@ -89,6 +91,7 @@ class BacklogRestamper final : public ScanSink {
   std::int64_t previous_sweep_ns_ = 0;
   bool have_released_ = false;
   std::int64_t last_released_first_ns_ = 0;
+  std::int64_t last_released_spacing_ns_ = 0;
   BacklogRestamperStats stats_;
 };
 

@@ -58,46 +58,52 @@ TEST(BacklogRestamperTest, SteadyStreamPassesUnchangedWithoutDelay) {
   EXPECT_EQ(restamper.stats().restamped_scans, 0U);
 }
 
+// Backlogs of 1 s, 1.6 s (seen on the emulated board under host load) and 2.5 s: the
+// revolutions sampled during the stall arrive together when it ends.
 TEST(BacklogRestamperTest, BacklogGetsItsSampleTimesBack) {
-  RecordingSink sink;
-  BacklogRestamper restamper(sink);
-  const std::int64_t t0 = 5'000'000'000;
-  std::vector<std::int64_t> truth;
-  int k = 0;
-  for (; k < 20; ++k) {  // steady
-    truth.push_back(t0 + k * kPeriodNs);
-    restamper.OnScan(MakeScan(truth.back()));
+  for (const int backlog : {12, 19, 30}) {
+    RecordingSink sink;
+    BacklogRestamper restamper(sink);
+    const std::int64_t t0 = 5'000'000'000;
+    std::vector<std::int64_t> truth;
+    int k = 0;
+    for (; k < 20; ++k) {  // steady
+      truth.push_back(t0 + k * kPeriodNs);
+      restamper.OnScan(MakeScan(truth.back()));
+    }
+    const std::int64_t stall_end = truth.back() + backlog * kPeriodNs;
+    for (int b = 0; b < backlog; ++b, ++k) {
+      truth.push_back(t0 + k * kPeriodNs);
+      restamper.OnScan(MakeScan(stall_end + b * 200'000));
+      EXPECT_GE(restamper.held(), 1U) << "a backlog is held until it has drained";
+    }
+    for (int s = 0; s < 10; ++s, ++k) {  // the live stream again, on pace
+      truth.push_back(t0 + k * kPeriodNs);
+      restamper.OnScan(
+          MakeScan(std::max(truth.back(), stall_end + backlog * 200'000 + (s + 1) * kPeriodNs)));
+    }
+    restamper.ReleaseAll();
+    ASSERT_EQ(sink.out.size(), truth.size());
+    // Received up to `backlog` periods late; restored to within the 5 % slack per
+    // revolution of the backlog and never earlier than sampled.
+    const std::int64_t bound_ns = backlog * kPeriodNs / 20 + 5'000'000;
+    for (std::size_t i = 20; i < 20U + static_cast<std::size_t>(backlog); ++i) {
+      const std::int64_t late_ns = sink.out[i].first_ns - truth[i];
+      EXPECT_GE(late_ns, -1'000'000) << "backlog " << backlog << " revolution " << i;
+      EXPECT_LE(late_ns, bound_ns) << "backlog " << backlog << " revolution " << i;
+      EXPECT_EQ(sink.out[i].last_ns - sink.out[i].first_ns,
+                static_cast<std::int64_t>(kFullBeams - 1) * 50'000)
+          << "the whole revolution moves";
+    }
+    for (std::size_t i = 1; i < sink.out.size(); ++i) {
+      EXPECT_GT(sink.out[i].first_ns, sink.out[i - 1].first_ns) << "revolution " << i;
+    }
+    EXPECT_GE(restamper.stats().restamped_scans, static_cast<std::uint64_t>(backlog - 1));
+    EXPECT_EQ(restamper.stats().forced_releases, 0U);
+    // The first of the backlog was received (backlog − 1) periods late and is moved back by
+    // all of that but the slack.
+    EXPECT_GT(restamper.stats().max_shift_ns, (backlog - 1) * kPeriodNs - bound_ns);
   }
-  // A 1 s stall: the 12 revolutions sampled meanwhile arrive together when it ends.
-  const std::int64_t stall_end = truth.back() + 1'000'000'000;
-  for (int b = 0; b < 12; ++b, ++k) {
-    truth.push_back(t0 + k * kPeriodNs);
-    restamper.OnScan(MakeScan(stall_end + b * 200'000));
-    EXPECT_GE(restamper.held(), 1U) << "a backlog is held until it has drained";
-  }
-  for (int s = 0; s < 10; ++s, ++k) {  // the live stream again, on pace
-    truth.push_back(t0 + k * kPeriodNs);
-    restamper.OnScan(
-        MakeScan(std::max(truth.back(), stall_end + 12 * 200'000 + (s + 1) * kPeriodNs)));
-  }
-  restamper.ReleaseAll();
-  ASSERT_EQ(sink.out.size(), truth.size());
-  for (std::size_t i = 20; i < 32; ++i) {
-    const std::int64_t late_ns = sink.out[i].first_ns - truth[i];
-    // Received up to 1 s late; restored to within the 5 % slack per revolution of the backlog
-    // (at most 12 · 0.05 · 83 ms = 50 ms) and never earlier than sampled.
-    EXPECT_GE(late_ns, -1'000'000) << "revolution " << i;
-    EXPECT_LE(late_ns, 55'000'000) << "revolution " << i;
-    EXPECT_EQ(sink.out[i].last_ns - sink.out[i].first_ns,
-              static_cast<std::int64_t>(kFullBeams - 1) * 50'000)
-        << "the whole revolution moves";
-  }
-  for (std::size_t i = 1; i < sink.out.size(); ++i) {
-    EXPECT_GT(sink.out[i].first_ns, sink.out[i - 1].first_ns) << "revolution " << i;
-  }
-  EXPECT_GE(restamper.stats().restamped_scans, 11U);
-  // The first of the backlog was received 1 s − one period late.
-  EXPECT_GT(restamper.stats().max_shift_ns, 850'000'000);
 }
 
 TEST(BacklogRestamperTest, DeviceSilenceIsNotABacklog) {
