@@ -58,13 +58,18 @@ void BacklogRestamper::PropagateBackwards() {
     earlier.first_ns = bound_ns;
   }
   // Forwards: at least a sweep after the revolution before (one already released, when a
-  // backlog outgrew the hold or the device runs faster than nominal), and never after receipt.
+  // backlog outgrew the hold or the device runs faster than nominal), and never after receipt
+  // — unless the receipt stamps themselves went backwards, where order wins.
   bool have_lower = have_released_;
+  std::int64_t previous_ns = last_released_first_ns_;
   std::int64_t lower_ns = last_released_first_ns_ + last_released_spacing_ns_;
   for (std::size_t i = 0; i < held_count_; ++i) {
     Held& h = Slot(i);
-    if (have_lower && h.first_ns < lower_ns) h.first_ns = std::min(lower_ns, h.scan.first_stamp_ns);
+    if (have_lower && h.first_ns < lower_ns) {
+      h.first_ns = std::max(std::min(lower_ns, h.scan.first_stamp_ns), previous_ns);
+    }
     have_lower = true;
+    previous_ns = h.first_ns;
     lower_ns = h.first_ns + std::max(kMinStepNs, MinSpacingNs(h.scan));
   }
 }
