@@ -31,11 +31,12 @@ void BacklogRestamper::OnScan(const LaserScan& scan) {
   bool on_pace = false;
   if (have_previous_) {
     const std::int64_t gap_ns = received_first_ns - previous_received_first_ns_;
-    on_pace = gap_ns >= previous_sweep_ns_ / 2 && gap_ns <= options_.max_pace_gap_ns;
+    on_pace = gap_ns >= previous_spacing_ns_ - options_.pace_jitter_ns &&
+              gap_ns <= options_.max_pace_gap_ns;
   }
   have_previous_ = true;
   previous_received_first_ns_ = received_first_ns;
-  previous_sweep_ns_ = MinSpacingNs(scan);
+  previous_spacing_ns_ = MinSpacingNs(scan);
 
   if (held_count_ == held_.size()) {
     ++stats_.forced_releases;

@@ -15,11 +15,14 @@
 // only ever move earlier and never past their receipt; on a steady stream (revolutions a
 // period apart) nothing changes.
 //
-// To see a backlog it must hold revolutions: one arriving on pace (within half a sweep to one
-// and a half periods after its predecessor) releases everything held, itself included, so a
-// steady stream passes straight through with no added latency. One arriving after a silence
-// is held until the next shows whether a backlog follows (at most one period); one arriving
-// closer than half a sweep after its predecessor is part of a backlog and held with it. A quiet
+// To see a backlog it must hold revolutions: one arriving on pace (from its predecessor's
+// spacing less pace_jitter_ns to one and a half periods after it) releases everything held,
+// itself included, so a steady stream passes straight through with no added latency. One
+// arriving after a silence is held until the next shows whether a backlog follows (at most one
+// period); one arriving sooner is part of a backlog and held with it — also when the backlog
+// drains only 1.4-3× faster than the lidar samples (the emulated board's USB path did: 26-53 ms
+// apart), which a looser "half a sweep" rule mistook for pace, releasing revolutions up to 0.9 s
+// late. A quiet
 // read (no bytes for the read timeout: nothing is queued) or the end of the stream releases
 // all; a full hold releases the oldest. Fixed memory after construction, no logging.
 #pragma once
@@ -44,6 +47,9 @@ struct BacklogRestamperOptions {
   double sweep_slack = 0.95;
   // Gaps longer than this (a silence, not a steady stream) hold the revolution for one more.
   std::int64_t max_pace_gap_ns = kNominalRevolutionPeriodNs * 3 / 2;
+  // How much sooner than its predecessor's spacing a revolution may arrive and still be on
+  // pace: receive jitter (an FTDI adapter's 16 ms latency timer, scheduling).
+  std::int64_t pace_jitter_ns = 20'000'000;
 };
 
 struct BacklogRestamperStats {
@@ -88,7 +94,7 @@ class BacklogRestamper final : public ScanSink {
   std::size_t held_count_ = 0;
   bool have_previous_ = false;
   std::int64_t previous_received_first_ns_ = 0;
-  std::int64_t previous_sweep_ns_ = 0;
+  std::int64_t previous_spacing_ns_ = 0;
   bool have_released_ = false;
   std::int64_t last_released_first_ns_ = 0;
   std::int64_t last_released_spacing_ns_ = 0;

@@ -106,6 +106,46 @@ TEST(BacklogRestamperTest, BacklogGetsItsSampleTimesBack) {
   }
 }
 
+// A backlog that drains slowly: after a 1 s stall the revolutions come 26-53 ms apart (what
+// the emulated board's USB path delivered), not all at once.
+TEST(BacklogRestamperTest, SlowlyDrainingBacklogIsStillABacklog) {
+  RecordingSink sink;
+  BacklogRestamper restamper(sink);
+  const std::int64_t t0 = 5'000'000'000;
+  std::vector<std::int64_t> truth;
+  int k = 0;
+  for (; k < 20; ++k) {
+    truth.push_back(t0 + k * kPeriodNs);
+    restamper.OnScan(MakeScan(truth.back()));
+  }
+  std::int64_t receipt = truth.back() + 1'000'000'000;
+  std::mt19937 prng(42);
+  std::uniform_int_distribution<std::int64_t> drain_gap_ns(26'000'000, 53'000'000);
+  while (true) {
+    truth.push_back(t0 + k * kPeriodNs);
+    ++k;
+    if (receipt <= truth.back()) break;  // caught up: this one arrives live
+    restamper.OnScan(MakeScan(receipt));
+    receipt += drain_gap_ns(prng);
+  }
+  truth.pop_back();
+  --k;
+  for (int s = 0; s < 5; ++s, ++k) {
+    truth.push_back(t0 + k * kPeriodNs);
+    restamper.OnScan(MakeScan(truth.back() + 2'000'000));
+  }
+  restamper.ReleaseAll();
+  ASSERT_EQ(sink.out.size(), truth.size());
+  const std::int64_t backlog = static_cast<std::int64_t>(truth.size()) - 25;
+  const std::int64_t bound_ns = backlog * kPeriodNs / 20 + 5'000'000;
+  for (std::size_t i = 20; i < truth.size(); ++i) {
+    const std::int64_t late_ns = sink.out[i].first_ns - truth[i];
+    EXPECT_GE(late_ns, -1'000'000) << "revolution " << i;
+    EXPECT_LE(late_ns, bound_ns) << "revolution " << i << " of a " << backlog
+                                 << "-revolution backlog";
+  }
+}
+
 TEST(BacklogRestamperTest, DeviceSilenceIsNotABacklog) {
   RecordingSink sink;
   BacklogRestamper restamper(sink);
