@@ -8,8 +8,6 @@ namespace {
 
 // A move earlier smaller than this is receive jitter, not a backlog: not counted.
 constexpr std::int64_t kCountedShiftNs = 1'000'000;
-// Consecutive corrected stamps stay at least this far apart (strictly increasing).
-constexpr std::int64_t kMinStepNs = 1'000;
 
 }  // namespace
 
@@ -71,7 +69,7 @@ void BacklogRestamper::PropagateBackwards() {
     }
     have_lower = true;
     previous_ns = h.first_ns;
-    lower_ns = h.first_ns + std::max(kMinStepNs, MinSpacingNs(h.scan));
+    lower_ns = h.first_ns + MinSpacingNs(h.scan);
   }
 }
 
@@ -85,7 +83,7 @@ void BacklogRestamper::ReleaseOldest() {
   ++stats_.scans;
   have_released_ = true;
   last_released_first_ns_ = h.scan.first_stamp_ns;
-  last_released_spacing_ns_ = std::max(kMinStepNs, MinSpacingNs(h.scan));
+  last_released_spacing_ns_ = MinSpacingNs(h.scan);
   head_ = (head_ + 1) % held_.size();
   --held_count_;
   downstream_.OnScan(h.scan);

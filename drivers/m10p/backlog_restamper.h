@@ -83,6 +83,7 @@ class BacklogRestamper final : public ScanSink {
     std::int64_t first_ns = 0;  // corrected first stamp (≤ scan.first_stamp_ns)
   };
   Held& Slot(std::size_t i) { return held_[(head_ + i) % held_.size()]; }
+  // sweep_slack · beams · point period: > 0, the assembler never emits an empty revolution.
   std::int64_t MinSpacingNs(const LaserScan& earlier) const;
   void PropagateBackwards();
   void ReleaseOldest();

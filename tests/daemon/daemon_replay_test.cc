@@ -35,6 +35,15 @@ std::string ReadText(const std::string& path) {
   return buffer.str();
 }
 
+// The status log's last line: the daemon's final account of the run.
+std::string LastLine(const std::string& path) {
+  std::istringstream text(ReadText(path));
+  std::string line;
+  std::string last;
+  while (std::getline(text, line)) last = line;
+  return last;
+}
+
 RunOptions ReplayRun(const std::string& folder, const std::string& out, bool fast) {
   RunOptions run;
   run.config = SmallTestConfig();
@@ -93,10 +102,7 @@ TEST(DaemonReplay, AsFastAsPossibleIsDeterministicAndFollowsTheRoute) {
   EXPECT_GT(occupied, 100) << "the walls should be in the map";
 
   // The status log's last line tells the truth about the run.
-  std::istringstream log(ReadText(dir.File("out-a/status.log")));
-  std::string line;
-  std::string last;
-  while (std::getline(log, line)) last = line;
+  const std::string last = LastLine(dir.File("out-a/status.log"));
   EXPECT_NE(last.find("lidar_parse_errors=0"), std::string::npos) << last;
   EXPECT_NE(last.find("scan_drops=0"), std::string::npos) << last;
   EXPECT_NE(last.find("odometry_drops=0"), std::string::npos) << last;
@@ -199,10 +205,7 @@ TEST(DaemonReplay, BacklogAfterAStallGetsItsSampleTimesBack) {
   EXPECT_LT(worst_stamp_s, 0.06) << "a revolution kept a stamp from the stall's end";
   ExpectFollowsTheRoute(stalled, options, 0.05, 0.03);
 
-  std::istringstream log(ReadText(dir.File("out-stalled/status.log")));
-  std::string line;
-  std::string last;
-  while (std::getline(log, line)) last = line;
+  const std::string last = LastLine(dir.File("out-stalled/status.log"));
   const std::size_t at = last.find("lidar_restamped=");
   ASSERT_NE(at, std::string::npos) << last;
   EXPECT_GE(std::stoul(last.substr(at + 16)), 10U) << last;
