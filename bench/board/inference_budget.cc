@@ -74,7 +74,7 @@ std::vector<nn::TokenPair> MakeInferenceInputs(std::size_t count, float input_sc
 std::unique_ptr<nn::NetworkWeights> MakeRandomWeights(std::span<const nn::TokenPair> samples,
                                                       std::mt19937& prng) {
   auto weights = std::make_unique<nn::NetworkWeights>();
-  weights->metadata.normalization_id = nn::kNormalizationId;
+  weights->metadata.normalization_id = nn::kFixedScaleNormalization;
   weights->metadata.input_scale_per_m = nn::kDefaultInputScalePerM;
   for (std::size_t layer = 0; layer < nn::kLayers.size(); ++layer) {
     const nn::LayerView view = nn::Layer(*weights, layer);

@@ -28,7 +28,8 @@ struct LayerView {
 struct NetworkMetadata {
   // How BuildToken normalised the inputs (nn/engine/normalize.h); checked on load.
   std::uint32_t normalization_id = 0;
-  // Input = metres relative to g_u in the heading frame × input_scale_per_m.
+  // Input = metres relative to g_u in the heading frame × input_scale_per_m (normalisation 1),
+  // or × min(input_scale_per_m, 1/cloud RMS spread) (normalisation 2).
   float input_scale_per_m = 0.0F;
   // Real value per int16 step of each Activation (fixed-point engine); all zero = not calibrated.
   std::array<float, kActivationCount> activation_scales{};

@@ -1,11 +1,39 @@
 #include "nn/engine/normalize.h"
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace doa::nn {
 
+std::string_view NormalizationName(std::uint32_t id) {
+  if (id == kFixedScaleNormalization) return "fixed-scale";
+  if (id == kCloudScaleNormalization) return "cloud-scale";
+  return "unknown";
+}
+
+Result<std::uint32_t> ParseNormalizationName(std::string_view name) {
+  if (name == "fixed-scale") return kFixedScaleNormalization;
+  if (name == "cloud-scale") return kCloudScaleNormalization;
+  return Error{"normalisation '" + std::string(name) + "' is not fixed-scale or cloud-scale"};
+}
+
+Status ValidateNormalization(const InputNormalization& normalization) {
+  if (normalization.id != kFixedScaleNormalization &&
+      normalization.id != kCloudScaleNormalization) {
+    return Error{"normalization_id " + std::to_string(normalization.id) +
+                 " is not a normalisation BuildToken implements (1 fixed-scale, 2 cloud-scale)"};
+  }
+  if (!std::isfinite(normalization.scale_per_m) || !(normalization.scale_per_m > 0.0F)) {
+    return Error{"input_scale_per_m " + std::to_string(normalization.scale_per_m) +
+                 " is not a positive number"};
+  }
+  return Status::Ok();
+}
+
 TokenInput BuildToken(std::span<const Pose2D, kParticles> motion_poses,
-                      std::span<const Pose2D, kParticles> matched_poses, float input_scale_per_m) {
+                      std::span<const Pose2D, kParticles> matched_poses,
+                      const InputNormalization& normalization) {
   double sum_x = 0.0;
   double sum_y = 0.0;
   double sum_sin = 0.0;
@@ -22,15 +50,27 @@ TokenInput BuildToken(std::span<const Pose2D, kParticles> motion_poses,
   const double heading = std::atan2(sum_sin, sum_cos);
   const double c = std::cos(heading);
   const double s = std::sin(heading);
-  const double scale = static_cast<double>(input_scale_per_m);
+  double scale = static_cast<double>(normalization.scale_per_m);
+  double limit = HUGE_VAL;
+  if (normalization.id == kCloudScaleNormalization) {
+    double sum_sq_m2 = 0.0;
+    for (const Pose2D& p : motion_poses) {
+      sum_sq_m2 += (p.x_m - gx) * (p.x_m - gx) + (p.y_m - gy) * (p.y_m - gy);
+    }
+    const double rms_spread_m = std::sqrt(sum_sq_m2 / kParticles);
+    // scale = min(largest, 1/s_u), written so that s_u = 0 needs no division.
+    if (rms_spread_m * scale > 1.0) scale = 1.0 / rms_spread_m;
+    limit = static_cast<double>(kMaxCloudScaledValue);
+  }
 
   TokenInput token;
   auto put = [&](int point, const Pose2D& p) {
     const double dx = p.x_m - gx;
     const double dy = p.y_m - gy;
     const auto index = static_cast<std::size_t>(2 * point);
-    token.values[index] = static_cast<float>((c * dx + s * dy) * scale);
-    token.values[index + 1] = static_cast<float>((c * dy - s * dx) * scale);
+    token.values[index] = static_cast<float>(std::clamp((c * dx + s * dy) * scale, -limit, limit));
+    token.values[index + 1] =
+        static_cast<float>(std::clamp((c * dy - s * dx) * scale, -limit, limit));
   };
   for (int i = 0; i < kParticles; ++i) {
     const auto particle = static_cast<std::size_t>(i);
@@ -38,6 +78,12 @@ TokenInput BuildToken(std::span<const Pose2D, kParticles> motion_poses,
     put(2 * i + 1, motion_poses[particle]);
   }
   return token;
+}
+
+TokenInput BuildToken(std::span<const Pose2D, kParticles> motion_poses,
+                      std::span<const Pose2D, kParticles> matched_poses, float input_scale_per_m) {
+  return BuildToken(motion_poses, matched_poses,
+                    InputNormalization{kFixedScaleNormalization, input_scale_per_m});
 }
 
 }  // namespace doa::nn

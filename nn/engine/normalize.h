@@ -1,28 +1,60 @@
 // The network's input normalisation, defined once: the engine's adapter and the trainer both call
-// BuildToken, and the weights file records kNormalizationId and the scale it was trained with.
+// BuildToken, and the weights file records which normalisation and scale it was trained with.
 //
-// Normalisation 1 (per token = per filter update, using only that update's clouds):
+// Per token = per filter update, using only that update's clouds:
 //   g_u     = centroid (x, y) of p_u (the particles after the motion model, design step 1)
 //   heading = circular mean of the p_u yaws, atan2(Σ sin θ_i, Σ cos θ_i)
-//   point   = R(−heading) · (p − g_u) · input_scale_per_m, for p_z and p_u of every particle
+//   point   = R(−heading) · (p − g_u) · scale, for p_z and p_u of every particle
+// Normalisation 1 (fixed scale): scale = input_scale_per_m.
+// Normalisation 2 (cloud scale): scale = min(input_scale_per_m, 1 / s_u), s_u = RMS distance of
+//   p_u from g_u, and every value clamped to ±kMaxCloudScaledValue. The token no longer says how
+//   big the cloud is, only its shape and where p_z lies relative to it, so a cloud spread by 1 m
+//   between updates (Intel's update spacing) looks like one spread by 5 cm (the training
+//   spacing). input_scale_per_m is then the largest scale: a cloud tighter than 1/scale is not
+//   magnified further (the first update of a run, when the particles coincide).
+//   Why: nn/train/README.md "Cloud-scale normalisation" — the clouds of the real logs are 4–20×
+//   wider than the simulator's, and with a fixed scale a wide cloud reads as a corridor.
 // Because a token depends only on its own update, the previous token's features are exactly
 // what the engine computed one update earlier, so they are cached instead of recomputed.
 #pragma once
 
 #include <cstdint>
 #include <span>
+#include <string_view>
 
 #include "common/pose2d.h"
+#include "common/result.h"
 #include "nn/doa_network.h"
 
 namespace doa::nn {
 
-inline constexpr std::uint32_t kNormalizationId = 1;
-// Default input scale: 0.1 m (a typical cloud spread or p_z–p_u offset) becomes 1.0.
+inline constexpr std::uint32_t kFixedScaleNormalization = 1;
+inline constexpr std::uint32_t kCloudScaleNormalization = 2;
+// Default fixed input scale: 0.1 m (a typical cloud spread or p_z–p_u offset) becomes 1.0.
 inline constexpr float kDefaultInputScalePerM = 10.0F;
+// Default largest scale of the cloud-scale normalisation: clouds tighter than 1 mm RMS.
+inline constexpr float kDefaultCloudScaleMaxPerM = 1000.0F;
+// p_u points are within sqrt(30) ≈ 5.5 RMS units by construction; a p_z far outside the cloud
+// is clamped so one wild match cannot dominate the fixed-point input range.
+inline constexpr float kMaxCloudScaledValue = 16.0F;
+
+struct InputNormalization {
+  std::uint32_t id = kFixedScaleNormalization;
+  float scale_per_m = kDefaultInputScalePerM;
+};
+
+// "fixed-scale" / "cloud-scale" (the names the trainer's --normalization takes).
+std::string_view NormalizationName(std::uint32_t id);
+Result<std::uint32_t> ParseNormalizationName(std::string_view name);
+// An error naming the field when the id is unknown or the scale is not a positive number.
+Status ValidateNormalization(const InputNormalization& normalization);
 
 // Builds one token from the particle clouds of one update: motion_poses = p_u, matched_poses
 // = p_z, particle i in both. No allocation; yaw of matched_poses is not used.
+TokenInput BuildToken(std::span<const Pose2D, kParticles> motion_poses,
+                      std::span<const Pose2D, kParticles> matched_poses,
+                      const InputNormalization& normalization);
+// Normalisation 1 with the given scale.
 TokenInput BuildToken(std::span<const Pose2D, kParticles> motion_poses,
                       std::span<const Pose2D, kParticles> matched_poses, float input_scale_per_m);
 

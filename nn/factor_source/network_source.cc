@@ -21,16 +21,18 @@ Status CheckNetworkParticleCount(std::size_t particles) {
                std::to_string(particles)};
 }
 
-NetworkSource::NetworkSource(EngineKind engine, float input_scale_per_m)
-    : engine_(engine), input_scale_per_m_(input_scale_per_m) {}
+NetworkSource::NetworkSource(EngineKind engine, const InputNormalization& normalization)
+    : engine_(engine), normalization_(normalization) {}
 
 NetworkSource::~NetworkSource() = default;
 
 Result<std::unique_ptr<NetworkSource>> NetworkSource::FromWeights(const NetworkWeights& weights,
                                                                   EngineKind engine,
                                                                   KernelKind kernel) {
-  std::unique_ptr<NetworkSource> source(
-      new NetworkSource(engine, weights.metadata.input_scale_per_m));
+  const InputNormalization normalization{weights.metadata.normalization_id,
+                                         weights.metadata.input_scale_per_m};
+  if (Status s = ValidateNormalization(normalization); !s.ok()) return s.error();
+  std::unique_ptr<NetworkSource> source(new NetworkSource(engine, normalization));
   if (engine == EngineKind::kFloat) {
     source->float_engine_ = std::make_unique<FloatEngine>(weights, kernel);
   } else {
@@ -68,7 +70,7 @@ double NetworkSource::FactorFor(const slam::UpdateRecord& update) {
     motion[i] = update.particles[i].motion_pose;    // p_u
     matched[i] = update.particles[i].matched_pose;  // p_z
   }
-  const TokenInput token = BuildToken(motion, matched, input_scale_per_m_);
+  const TokenInput token = BuildToken(motion, matched, normalization_);
   double a = 0.0;
   if (float_engine_) {
     FloatTokenFeatures current;

@@ -16,6 +16,7 @@
 #include "nn/engine/fixed_engine.h"
 #include "nn/engine/float_engine.h"
 #include "nn/engine/network_weights.h"
+#include "nn/engine/normalize.h"
 #include "slam/degeneracy_source.h"
 
 namespace doa::nn {
@@ -51,10 +52,10 @@ class NetworkSource final : public slam::DegeneracySource {
   std::uint64_t wrong_particle_count_updates() const { return wrong_particle_count_updates_; }
 
  private:
-  NetworkSource(EngineKind engine, float input_scale_per_m);
+  NetworkSource(EngineKind engine, const InputNormalization& normalization);
 
   EngineKind engine_;
-  float input_scale_per_m_;
+  InputNormalization normalization_;
   std::unique_ptr<FloatEngine> float_engine_;
   std::unique_ptr<FixedEngine> fixed_engine_;
   bool has_previous_ = false;

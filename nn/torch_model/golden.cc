@@ -69,7 +69,7 @@ Status GenerateGoldens(const GoldenOptions& options) {
     for (torch::Tensor& p : net->parameters()) p.copy_(p.to(torch::kHalf).to(torch::kFloat));
   }
   NetworkWeights weights = ToNetworkWeights(*net);
-  weights.metadata.normalization_id = kNormalizationId;
+  weights.metadata.normalization_id = kFixedScaleNormalization;
   weights.metadata.input_scale_per_m = kDefaultInputScalePerM;
 
   std::mt19937_64 prng(options.seed);

@@ -9,6 +9,8 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -47,8 +49,16 @@ Result<std::vector<std::pair<std::string, std::string>>> Pairs(
   return out;
 }
 
-int Export(const std::string& model_path, const std::string& states_path, float input_scale,
-           const std::string& out_dir) {
+Result<std::string> ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return doa::Error{path + ": cannot open (was the run written by doa-train train?)"};
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+int Export(const std::string& model_path, const std::string& states_path,
+           const doa::nn::InputNormalization& normalization, const std::string& out_dir) {
   torch::set_num_threads(1);
   doa::nn::DoaNet net;
   try {
@@ -58,7 +68,7 @@ int Export(const std::string& model_path, const std::string& states_path, float 
   }
   auto states = doa::train::ReadRecordedStates(states_path);
   if (!states) return Fail(states.error().message);
-  auto result = doa::train::ExportPolicy(*net, *states, input_scale, out_dir);
+  auto result = doa::train::ExportPolicy(*net, *states, normalization, out_dir);
   if (!result) return Fail(result.error().message);
   std::printf("%s\n%s\n", doa::train::FormatParity(result->float_parity).c_str(),
               doa::train::FormatParity(result->f16_parity).c_str());
@@ -86,23 +96,27 @@ int TrainCommand(int argc, char** argv) {
   if (Status s = doa::train::Train(config); !s.ok()) return Fail(s.error().message);
   if (!command->export_dir.empty()) {
     return Export(config.run_dir + "/final/model.pt", config.run_dir + "/final/states.bin",
-                  config.environment.input_scale_per_m, command->export_dir);
+                  config.environment.normalization, command->export_dir);
   }
   return 0;
 }
 
 int ExportCommand(int argc, char** argv) {
-  auto pairs = Pairs(Args(argc, argv), {"--run-dir", "--out", "--input-scale"});
+  auto pairs = Pairs(Args(argc, argv), {"--run-dir", "--out"});
   if (!pairs) return Fail("export: " + pairs.error().message);
   std::string run_dir, out_dir;
-  float scale = 10.0F;
   for (const auto& [flag, value] : *pairs) {
     if (flag == "--run-dir") run_dir = value;
     if (flag == "--out") out_dir = value;
-    if (flag == "--input-scale") scale = std::stof(value);
   }
   if (run_dir.empty() || out_dir.empty()) return Fail("export: --run-dir and --out are required");
-  return Export(run_dir + "/final/model.pt", run_dir + "/final/states.bin", scale, out_dir);
+  // The normalisation the policy was trained with is the run's, not a flag that could disagree.
+  auto config_text = ReadText(run_dir + "/config.toml");
+  if (!config_text) return Fail("export: " + config_text.error().message);
+  auto normalization = doa::train::NormalizationFromRunConfig(*config_text);
+  if (!normalization) return Fail("export: " + run_dir + "/" + normalization.error().message);
+  return Export(run_dir + "/final/model.pt", run_dir + "/final/states.bin", *normalization,
+                out_dir);
 }
 
 int ParityCommand(int argc, char** argv) {
@@ -170,7 +184,7 @@ int main(int argc, char** argv) {
   if (command == "reward-check") return RewardCheckCommand(argc, argv);
   std::fputs(
       "usage: doa-train train --run-dir DIR [options]     (doa-train train --help)\n"
-      "       doa-train export --run-dir DIR --out DIR [--input-scale X]\n"
+      "       doa-train export --run-dir DIR --out DIR\n"
       "       doa-train parity --weights FILE.doaw --states FILE\n"
       "       doa-train reward-check [--scenario A,B] [--a 0,0.5,0.9] [--episodes N] [--steps N]\n",
       stderr);

@@ -64,7 +64,7 @@ struct Environment::Impl {
       motion[i] = update.particles[i].motion_pose;
       matched[i] = update.particles[i].matched_pose;
     }
-    const nn::TokenInput current = nn::BuildToken(motion, matched, options.input_scale_per_m);
+    const nn::TokenInput current = nn::BuildToken(motion, matched, options.normalization);
     observation.current = current;
     observation.previous = has_previous_token ? previous_token : current;
     previous_token = current;
@@ -80,9 +80,7 @@ Result<std::unique_ptr<Environment>> Environment::Create(const EnvironmentOption
   if (options.episode_steps < 1) {
     return Error{fmt::format("episode_steps must be >= 1 (got {})", options.episode_steps)};
   }
-  if (!(options.input_scale_per_m > 0.0F)) {
-    return Error{fmt::format("input_scale_per_m must be > 0 (got {})", options.input_scale_per_m)};
-  }
+  if (Status s = nn::ValidateNormalization(options.normalization); !s.ok()) return s.error();
   Result<sim::Scenario> scenario = sim::LoadScenario(options.scenario);
   if (!scenario) return scenario.error();
   auto impl = std::make_unique<Impl>();

@@ -13,6 +13,7 @@
 
 #include "common/result.h"
 #include "nn/engine/calibrate.h"
+#include "nn/engine/normalize.h"
 #include "nn/train/reward.h"
 #include "sim/scenario.h"
 #include "slam/filter_config.h"
@@ -36,8 +37,8 @@ struct EnvironmentOptions {
   std::string scenario;  // a name in sim/scenarios or a .toml path
   FilterSettings filter{8, 8};
   RewardConfig reward;
-  int episode_steps = 200;  // the paper's 200 time steps
-  float input_scale_per_m = 10.0F;
+  int episode_steps = 200;               // the paper's 200 time steps
+  nn::InputNormalization normalization;  // nn/engine/normalize.h; written into the exported file
 };
 
 struct EpisodeSpec {

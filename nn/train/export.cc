@@ -83,8 +83,8 @@ std::string FormatParity(const ParityResult& p) {
 }
 
 Result<ExportResult> ExportPolicy(nn::DoaNetImpl& net, const std::vector<RecordedState>& states,
-                                  float input_scale_per_m, const std::string& out_dir,
-                                  const std::string& name) {
+                                  const nn::InputNormalization& normalization,
+                                  const std::string& out_dir, const std::string& name) {
   if (states.size() < 2) return Error{"export needs at least two recorded states"};
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
@@ -94,8 +94,9 @@ Result<ExportResult> ExportPolicy(nn::DoaNetImpl& net, const std::vector<Recorde
   for (std::size_t i = 0; i < states.size(); i += 2) calibration.push_back(states[i].observation);
 
   nn::NetworkWeights weights = nn::ToNetworkWeights(net);
-  weights.metadata.normalization_id = nn::kNormalizationId;
-  weights.metadata.input_scale_per_m = input_scale_per_m;
+  if (Status s = nn::ValidateNormalization(normalization); !s.ok()) return s.error();
+  weights.metadata.normalization_id = normalization.id;
+  weights.metadata.input_scale_per_m = normalization.scale_per_m;
   nn::CalibrateActivationScales(calibration, &weights);
 
   // The f16 file: round the weights first so that its calibration sees what the engines load.

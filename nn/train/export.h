@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "common/result.h"
+#include "nn/engine/normalize.h"
 #include "nn/torch_model/doa_torch_model.h"
 #include "nn/train/recorded_states.h"
 
@@ -42,9 +43,10 @@ struct ExportResult {
   ParityResult f16_parity;
 };
 
-// `input_scale_per_m` must be the one the policy was trained with.
+// `normalization` must be the one the policy was trained with (the states were built with it).
 Result<ExportResult> ExportPolicy(nn::DoaNetImpl& net, const std::vector<RecordedState>& states,
-                                  float input_scale_per_m, const std::string& out_dir,
+                                  const nn::InputNormalization& normalization,
+                                  const std::string& out_dir,
                                   const std::string& name = "doa-agent");
 
 std::string FormatParity(const ParityResult& parity);

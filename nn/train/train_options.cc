@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "common/comma_list.h"
+#include "nn/engine/normalize.h"
 
 namespace doa::train {
 
@@ -34,7 +35,10 @@ std::string TrainUsage() {
   --lr X --gamma X --clip X --epochs N --minibatch N --gae-lambda X   PPO (0.002 0.98 0.2 5 200 0)
   --sigma-start X --sigma-end X   exploration sigma on the logit per stage (default 1.0 0.2)
   --beam-step K            matcher and map beam decimation (default 8)
-  --input-scale X          network input per metre (default 10)
+  --normalization fixed-scale|cloud-scale   network input normalisation (nn/engine/normalize.h;
+                           default fixed-scale)
+  --input-scale X          network input per metre: the scale (fixed-scale, default 10) or the
+                           largest scale (cloud-scale, default 1000)
   --checkpoint-every N     iterations between checkpoints (default 5)
   --max-iterations N       stop with a checkpoint after N iterations (resume later)
   --quiet                  no progress lines
@@ -75,6 +79,7 @@ std::string Join(const std::vector<std::string>& items) {
 Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
   TrainCommand c;
   TrainConfig& t = c.config;
+  bool input_scale_given = false;
   int stage1 = 300;
   int stage2 = 700;
   std::vector<std::string> scenes1 = {"train-warehouse"};
@@ -149,9 +154,14 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
     else if (flag == "--beam-step") {
       s = ParseNumber(flag, v, t.environment.filter.beam_step);
       t.environment.filter.register_beam_step = t.environment.filter.beam_step;
-    } else if (flag == "--input-scale")
-      s = ParseNumber(flag, v, t.environment.input_scale_per_m);
-    else if (flag == "--checkpoint-every")
+    } else if (flag == "--input-scale") {
+      s = ParseNumber(flag, v, t.environment.normalization.scale_per_m);
+      input_scale_given = true;
+    } else if (flag == "--normalization") {
+      Result<std::uint32_t> id = nn::ParseNormalizationName(v);
+      if (!id) return Error{"--normalization: " + id.error().message};
+      t.environment.normalization.id = *id;
+    } else if (flag == "--checkpoint-every")
       s = ParseNumber(flag, v, t.checkpoint_every);
     else if (flag == "--max-iterations")
       s = ParseNumber(flag, v, t.max_iterations);
@@ -160,6 +170,12 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
     if (!s.ok()) return s.error();
   }
   if (t.run_dir.empty()) return Error{"--run-dir is required"};
+  if (!input_scale_given && t.environment.normalization.id == nn::kCloudScaleNormalization) {
+    t.environment.normalization.scale_per_m = nn::kDefaultCloudScaleMaxPerM;
+  }
+  if (Status s = nn::ValidateNormalization(t.environment.normalization); !s.ok()) {
+    return Error{"--normalization/--input-scale: " + s.error().message};
+  }
   if (t.workers < 1 || t.workers > 64) return Error{"--workers must be in 1..64"};
   if (stage1 < 0 || stage2 < 0) return Error{"stage episodes must be >= 0"};
   if (t.ppo.epochs < 1 || t.ppo.minibatch < 1)
@@ -208,6 +224,38 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
   return c;
 }
 
+Result<nn::InputNormalization> NormalizationFromRunConfig(const std::string& config_toml) {
+  nn::InputNormalization normalization;
+  std::size_t begin = 0;
+  while (begin < config_toml.size()) {
+    std::size_t end = config_toml.find('\n', begin);
+    if (end == std::string::npos) end = config_toml.size();
+    const std::string line = config_toml.substr(begin, end - begin);
+    begin = end + 1;
+    if (line.starts_with("[")) break;  // the stage tables follow the top-level keys
+    const std::size_t eq = line.find(" = ");
+    if (eq == std::string::npos) continue;
+    const std::string key = line.substr(0, eq);
+    std::string value = line.substr(eq + 3);
+    if (key == "normalization") {
+      if (value.size() < 2 || value.front() != '"' || value.back() != '"') {
+        return Error{"config.toml: normalization must be a quoted name, got " + value};
+      }
+      Result<std::uint32_t> id = nn::ParseNormalizationName(value.substr(1, value.size() - 2));
+      if (!id) return Error{"config.toml: " + id.error().message};
+      normalization.id = *id;
+    } else if (key == "input_scale_per_m") {
+      if (Status s = ParseNumber("input_scale_per_m", value, normalization.scale_per_m); !s.ok()) {
+        return Error{"config.toml: " + s.error().message};
+      }
+    }
+  }
+  if (Status s = nn::ValidateNormalization(normalization); !s.ok()) {
+    return Error{"config.toml: " + s.error().message};
+  }
+  return normalization;
+}
+
 std::string DescribeTrainConfig(const TrainCommand& c) {
   const TrainConfig& t = c.config;
   const RewardConfig& r = t.environment.reward;
@@ -217,14 +265,16 @@ std::string DescribeTrainConfig(const TrainCommand& c) {
       "beta_gain = {}\ngain_scale_m = {}\naction_cost = {}\n"
       "learning_rate = {}\ngamma = {}\nclip = {}\nepochs = {}\nminibatch = {}\ngae_lambda = {}\n"
       "critic = \"{}\"\nsigma_start = {}\nsigma_end = {}\nbeam_step = {}\n"
-      "register_beam_step = {}\ninput_scale_per_m = {}\n",
+      "register_beam_step = {}\nnormalization = \"{}\"\ninput_scale_per_m = {}\n",
       c.ablation, t.seed, t.workers, t.episodes_per_iteration, t.environment.episode_steps,
       RewardKindName(r.kind), r.beta_covariance, r.beta_score, r.beta_neff, r.beta_smoothness,
       r.sigma_unit_m, r.beta_gain, r.gain_scale_m, r.action_cost, t.ppo.learning_rate, t.ppo.gamma,
       t.ppo.clip, t.ppo.epochs, t.ppo.minibatch, t.ppo.gae_lambda,
       !t.ppo.use_critic ? "none" : (t.separate_critic ? "separate" : "shared backbone"),
       t.exploration.sigma_start, t.exploration.sigma_end, t.environment.filter.beam_step,
-      t.environment.filter.register_beam_step, t.environment.input_scale_per_m);
+      t.environment.filter.register_beam_step,
+      nn::NormalizationName(t.environment.normalization.id),
+      t.environment.normalization.scale_per_m);
   for (std::size_t i = 0; i < t.stages.size(); ++i) {
     const StageConfig& s = t.stages[i];
     out += fmt::format(

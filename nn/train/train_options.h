@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/result.h"
+#include "nn/engine/normalize.h"
 #include "nn/train/trainer.h"
 
 namespace doa::train {
@@ -23,5 +24,8 @@ std::string TrainUsage();
 Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args);
 // Every setting, one `key = value` a line (TOML), for config.txt and the manifest.
 std::string DescribeTrainConfig(const TrainCommand& command);
+// The input normalisation a run was trained with, from its config.toml text (what
+// DescribeTrainConfig wrote). A run written before the key existed is fixed-scale.
+Result<nn::InputNormalization> NormalizationFromRunConfig(const std::string& config_toml);
 
 }  // namespace doa::train

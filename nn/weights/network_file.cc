@@ -93,14 +93,8 @@ Result<std::unique_ptr<NetworkWeights>> NetworkFromDoaw(const DoawFile& file) {
                 " is not the DOA network this engine runs (" + std::to_string(kArchitectureId) +
                 ")");
   }
-  if (h.normalization_id != kNormalizationId) {
-    return Fail("header.normalization_id " + std::to_string(h.normalization_id) +
-                " is not the normalisation BuildToken implements (" +
-                std::to_string(kNormalizationId) + ")");
-  }
-  if (!std::isfinite(h.input_scale_per_m) || !(h.input_scale_per_m > 0.0F)) {
-    return Fail("header.input_scale_per_m " + std::to_string(h.input_scale_per_m) +
-                " is not a positive number");
+  if (Status s = ValidateNormalization({h.normalization_id, h.input_scale_per_m}); !s.ok()) {
+    return Fail("header." + s.error().message);
   }
   auto weights = std::make_unique<NetworkWeights>();
   weights->metadata.normalization_id = h.normalization_id;

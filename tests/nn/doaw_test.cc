@@ -232,6 +232,16 @@ TEST_F(NetworkFileTest, F32RoundTripIsExact) {
   EXPECT_EQ((*back)->metadata.input_scale_per_m, 10.0F);
 }
 
+TEST_F(NetworkFileTest, CloudScaleNormalisationRoundTrips) {
+  weights_->metadata.normalization_id = kCloudScaleNormalization;
+  weights_->metadata.input_scale_per_m = kDefaultCloudScaleMaxPerM;
+  Result<std::unique_ptr<NetworkWeights>> back =
+      NetworkFromDoaw(*ParseDoaw(Bytes(NetworkToDoaw(*weights_))));
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ((*back)->metadata.normalization_id, kCloudScaleNormalization);
+  EXPECT_EQ((*back)->metadata.input_scale_per_m, kDefaultCloudScaleMaxPerM);
+}
+
 TEST_F(NetworkFileTest, F16HalvesTheFileAndRoundsEachWeight) {
   const std::vector<std::uint8_t> f32 = Bytes(NetworkToDoaw(*weights_, DType::kF32));
   const std::vector<std::uint8_t> f16 = Bytes(NetworkToDoaw(*weights_, DType::kF16));

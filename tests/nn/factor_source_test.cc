@@ -2,6 +2,7 @@
 // needed): the tokens it builds, the cached previous update, reset, and its configuration errors.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "nn/engine/normalize.h"
@@ -86,6 +87,33 @@ TEST_F(NetworkSourceTest, FixedEngineAgreesWithFloat) {
     EXPECT_NEAR((*fixed)->FactorFor(Update(particles)), (*flt)->FactorFor(Update(particles)), 2e-3)
         << "update " << i;
   }
+}
+
+TEST_F(NetworkSourceTest, FollowsTheNormalisationOfItsWeights) {
+  std::mt19937 prng(5);
+  const auto narrow = Particles(prng, {1.0, 2.0, 0.3}, 0.05);
+  auto wide = narrow;  // the same clouds 10x larger about (1, 2): Intel-like spread
+  for (slam::ParticleRecord& r : wide) {
+    for (Pose2D* p : {&r.motion_pose, &r.matched_pose}) {
+      p->x_m = 1.0 + 10.0 * (p->x_m - 1.0);
+      p->y_m = 2.0 + 10.0 * (p->y_m - 2.0);
+    }
+  }
+  auto factor = [&](const std::vector<slam::ParticleRecord>& particles) {
+    Result<std::unique_ptr<NetworkSource>> source =
+        NetworkSource::FromWeights(*weights_, EngineKind::kFloat, KernelKind::kOptimized);
+    EXPECT_TRUE(source.ok()) << source.error().message;
+    return source ? (*source)->FactorFor(Update(particles)) : -1.0;
+  };
+  EXPECT_GT(std::fabs(factor(wide) - factor(narrow)), 1e-3);  // fixed scale: size matters
+  weights_->metadata.normalization_id = kCloudScaleNormalization;
+  weights_->metadata.input_scale_per_m = kDefaultCloudScaleMaxPerM;
+  EXPECT_NEAR(factor(wide), factor(narrow), 1e-6);  // cloud scale: only the shape
+  weights_->metadata.normalization_id = 7;
+  Result<std::unique_ptr<NetworkSource>> unknown =
+      NetworkSource::FromWeights(*weights_, EngineKind::kFloat, KernelKind::kOptimized);
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.error().message.find("normalization_id 7"), std::string::npos);
 }
 
 TEST_F(NetworkSourceTest, WrongParticleCountGivesZeroAndIsCounted) {

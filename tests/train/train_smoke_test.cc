@@ -85,8 +85,8 @@ TEST(TrainSmokeTest, PpoImprovesTheReturnAndTheExportPassesParity) {
   auto states = ReadRecordedStates(config.run_dir + "/final/states.bin");
   ASSERT_TRUE(states.ok()) << states.error().message;
   ASSERT_GE(states->size(), 20U);
-  auto exported = ExportPolicy(*trained, *states, config.environment.input_scale_per_m,
-                               config.run_dir + "/export");
+  auto exported =
+      ExportPolicy(*trained, *states, config.environment.normalization, config.run_dir + "/export");
   ASSERT_TRUE(exported.ok()) << exported.error().message;
   std::printf("%s\n%s\n", FormatParity(exported->float_parity).c_str(),
               FormatParity(exported->f16_parity).c_str());
@@ -155,6 +155,37 @@ TEST(TrainSmokeTest, AblationPresetsChangeTheStages) {
   EXPECT_EQ(limited->config.max_iterations, 3);
   EXPECT_FALSE(ParseTrainCommand({"--run-dir", "x", "--max-iterations", "-1"}).ok());
   EXPECT_FALSE(ParseTrainCommand({"--lr", "0.1"}).ok());  // no --run-dir
+}
+
+TEST(TrainSmokeTest, TheNormalisationIsAnOptionAndTheRunRemembersIt) {
+  auto fixed = ParseTrainCommand({"--run-dir", "x"});
+  ASSERT_TRUE(fixed.ok());
+  EXPECT_EQ(fixed->config.environment.normalization.id, nn::kFixedScaleNormalization);
+  EXPECT_EQ(fixed->config.environment.normalization.scale_per_m, nn::kDefaultInputScalePerM);
+  auto cloud = ParseTrainCommand({"--run-dir", "x", "--normalization", "cloud-scale"});
+  ASSERT_TRUE(cloud.ok()) << cloud.error().message;
+  EXPECT_EQ(cloud->config.environment.normalization.id, nn::kCloudScaleNormalization);
+  EXPECT_EQ(cloud->config.environment.normalization.scale_per_m, nn::kDefaultCloudScaleMaxPerM);
+  auto scaled = ParseTrainCommand(
+      {"--run-dir", "x", "--input-scale", "250", "--normalization", "cloud-scale"});
+  ASSERT_TRUE(scaled.ok());
+  EXPECT_EQ(scaled->config.environment.normalization.scale_per_m, 250.0F);
+  auto bad = ParseTrainCommand({"--run-dir", "x", "--normalization", "unit"});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("--normalization"), std::string::npos);
+  EXPECT_FALSE(ParseTrainCommand({"--run-dir", "x", "--input-scale", "0"}).ok());
+
+  // doa-train export reads the normalisation back from the run's config.toml.
+  auto back = NormalizationFromRunConfig(DescribeTrainConfig(*scaled));
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back->id, nn::kCloudScaleNormalization);
+  EXPECT_EQ(back->scale_per_m, 250.0F);
+  auto legacy = NormalizationFromRunConfig("seed = 1\ninput_scale_per_m = 10\n");
+  ASSERT_TRUE(legacy.ok());  // a run from before the key: fixed scale
+  EXPECT_EQ(legacy->id, nn::kFixedScaleNormalization);
+  auto broken = NormalizationFromRunConfig("normalization = \"unit\"\n");
+  ASSERT_FALSE(broken.ok());
+  EXPECT_NE(broken.error().message.find("config.toml"), std::string::npos);
 }
 
 }  // namespace
