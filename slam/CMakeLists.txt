@@ -1,5 +1,6 @@
 doa_library(NAME doa_slam
-  SOURCES degeneracy_source.cc filter_config.cc fusion.cc map_export.cc occupancy_grid.cc
+  SOURCES cloud_statistics.cc degeneracy_source.cc filter_config.cc fusion.cc map_export.cc
+          occupancy_grid.cc
           particle_filter.cc resampling.cc scan_matcher.cc scan_registration.cc
           trajectory_tree.cc worker_pool.cc
   DEPS fmt::fmt ZLIB::ZLIB

@@ -143,7 +143,7 @@ TEST(FixedParityTest, InputFeaturesWithDifferentRanges) {
 // across ≤ 0.04 m; noise std along 0.03 / 0.1 m). The session-9 generator drew isotropic
 // clouds with lateral shifts up to 0.15 m: the retrained agent never saw those, its calibrated
 // neck/attention ranges overflow by up to 1.4× there, and no engine can match float then.
-TokenInput FilterLikeToken(std::mt19937& prng) {
+TokenInput FilterLikeToken(std::mt19937& prng, const InputNormalization& normalization) {
   std::uniform_real_distribution<double> position(-20.0, 20.0);
   std::uniform_real_distribution<double> angle(-3.1, 3.1);
   std::uniform_real_distribution<double> along_spread(0.002, 0.3);
@@ -173,7 +173,7 @@ TokenInput FilterLikeToken(std::mt19937& prng) {
     matched[i] = at(along + shift_along + sigma_z * unit(prng),
                     across + shift_across + 0.3 * sigma_z * unit(prng), yaw);
   }
-  return BuildToken(motion, matched, kDefaultInputScalePerM);
+  return BuildToken(motion, matched, normalization);
 }
 
 // The largest share of its int16 range any activation of the float reference uses on s (> 1:
@@ -194,13 +194,16 @@ TEST(FixedParityTest, ShippedAgentOnFilterLikeClouds) {
   Result<std::unique_ptr<NetworkWeights>> weights = ReadNetworkFile(path);
   ASSERT_TRUE(weights.ok()) << weights.error().message;
   if (!IsCalibrated((*weights)->metadata)) GTEST_SKIP() << path << " has no activation scales";
+  // The clouds normalised as the agent was trained (the file says how).
+  const InputNormalization normalization{(*weights)->metadata.normalization_id,
+                                         (*weights)->metadata.input_scale_per_m};
   std::mt19937 prng(42);
   std::vector<TokenPair> states;
   int outside = 0;
   for (int tries = 0; tries < 3000 && states.size() < 300; ++tries) {
     TokenPair s;
-    s.previous = FilterLikeToken(prng);
-    s.current = FilterLikeToken(prng);
+    s.previous = FilterLikeToken(prng, normalization);
+    s.current = FilterLikeToken(prng, normalization);
     if (RangeUse(**weights, s) <= 1.0F) {
       states.push_back(s);
     } else {

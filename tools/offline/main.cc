@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,7 @@
 #include "slam/map_export.h"
 #include "slam/particle_filter.h"
 #include "tools/carmen/carmen_reader.h"
+#include "tools/offline/cloud_stats_recorder.h"
 #include "tools/offline/offline_options.h"
 #include "tools/offline/replay_folder_reader.h"
 
@@ -78,7 +80,10 @@ int main(int argc, char** argv) {
   if (entry.value()->needs_hessian) opt.filter.matcher.compute_hessian = true;
   auto source = entry.value()->make(opt.source_options);
   if (!source.ok()) return Fail(source.error().message);
-  slam::DegeneracySource& degeneracy = *source.value();
+  std::unique_ptr<offline::CloudStatsRecorder> recorder;
+  if (opt.cloud_stats) recorder = std::make_unique<offline::CloudStatsRecorder>(*source.value());
+  slam::DegeneracySource& degeneracy =
+      recorder ? static_cast<slam::DegeneracySource&>(*recorder) : *source.value();
 
   auto filter_or = slam::ParticleFilter::Create(opt.filter, opt.seed);
   if (!filter_or.ok()) return Fail("configuration: " + filter_or.error().message);
@@ -135,6 +140,11 @@ int main(int argc, char** argv) {
   }
   if (Status s = WriteFileAtomically(opt.out_dir + "/factor.csv", factor_csv); !s.ok()) {
     return Fail(s.error().message);
+  }
+  if (recorder) {
+    if (Status s = WriteFileAtomically(opt.out_dir + "/clouds.csv", recorder->csv()); !s.ok()) {
+      return Fail(s.error().message);
+    }
   }
   if (!opt.no_map) {
     if (Status s = slam::WriteMapFiles(filter.BestMap(), opt.out_dir + "/map"); !s.ok()) {

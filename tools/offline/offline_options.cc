@@ -38,6 +38,7 @@ std::string Usage() {
   --workers N           extra threads for per-particle matching (default 0)
   --max-scans N         stop after N scans
   --no-map              do not write the map files
+  --cloud-stats         also write clouds.csv: size and shape of every update's particle clouds
   --quiet               no progress display
 )";
 }
@@ -85,6 +86,10 @@ Result<Options> ParseOptions(int argc, char** argv) {
     }
     if (flag == "--no-map") {
       o.no_map = true;
+      continue;
+    }
+    if (flag == "--cloud-stats") {
+      o.cloud_stats = true;
       continue;
     }
     if (flag == "--quiet") {

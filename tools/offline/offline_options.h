@@ -23,6 +23,7 @@ struct Options {
   slam::FilterConfig filter;
   std::size_t max_scans = 0;  // 0 = all
   bool no_map = false;
+  bool cloud_stats = false;  // --cloud-stats: DIR/clouds.csv, slam/cloud_statistics.h per update
   bool quiet = false;
   bool help = false;
 };
