@@ -11,9 +11,7 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <random>
-#include <sstream>
 
 #include "common/monotonic_clock.h"
 #include "daemon/control_protocol.h"
@@ -29,21 +27,6 @@ namespace {
 
 constexpr auto kRunTimeout = std::chrono::seconds(60);
 constexpr std::int64_t kSecondNs = 1'000'000'000;
-
-std::string ReadText(const std::string& path) {
-  std::ifstream file(path);
-  std::stringstream buffer;
-  buffer << file.rdbuf();
-  return buffer.str();
-}
-
-std::string LastLine(const std::string& path) {
-  std::istringstream text(ReadText(path));
-  std::string line;
-  std::string last;
-  while (std::getline(text, line)) last = line;
-  return last;
-}
 
 std::uint64_t Field(const std::map<std::string, std::string, std::less<>>& fields,
                     const std::string& key) {

@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "common/monotonic_clock.h"
@@ -91,6 +93,21 @@ void SleepUntil(std::int64_t deadline_ns) {
   ts.tv_nsec = static_cast<long>(deadline_ns % 1'000'000'000);
   while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
   }
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream file(path);
+  std::stringstream buffer;
+  buffer << file.rdbuf();
+  return buffer.str();
+}
+
+std::string LastLine(const std::string& path) {
+  std::istringstream text(ReadText(path));
+  std::string line;
+  std::string last;
+  while (std::getline(text, line)) last = line;
+  return last;
 }
 
 Trajectory ReadTrajectory(const std::string& path) {

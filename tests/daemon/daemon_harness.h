@@ -36,6 +36,11 @@ std::string QueryPose(const std::string& socket_path);
 // Sleeps until CLOCK_MONOTONIC reaches `deadline_ns`.
 void SleepUntil(std::int64_t deadline_ns);
 
+// The whole file as text ("" when it cannot be read: the caller's expectations then fail).
+std::string ReadText(const std::string& path);
+// The file's last line: for status.log, the daemon's final account of the run.
+std::string LastLine(const std::string& path);
+
 // Reads a TUM trajectory, failing the calling test on error.
 Trajectory ReadTrajectory(const std::string& path);
 

@@ -9,8 +9,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <sstream>
 
 #include "common/monotonic_clock.h"
 #include "daemon/map_store.h"
@@ -27,22 +25,6 @@ namespace doa::daemon::testing {
 namespace {
 
 constexpr auto kRunTimeout = std::chrono::seconds(60);
-
-std::string ReadText(const std::string& path) {
-  std::ifstream file(path);
-  std::stringstream buffer;
-  buffer << file.rdbuf();
-  return buffer.str();
-}
-
-// The status log's last line: the daemon's final account of the run.
-std::string LastLine(const std::string& path) {
-  std::istringstream text(ReadText(path));
-  std::string line;
-  std::string last;
-  while (std::getline(text, line)) last = line;
-  return last;
-}
 
 RunOptions ReplayRun(const std::string& folder, const std::string& out, bool fast) {
   RunOptions run;
