@@ -9,20 +9,25 @@ namespace doa::nn {
 std::string_view NormalizationName(std::uint32_t id) {
   if (id == kFixedScaleNormalization) return "fixed-scale";
   if (id == kCloudScaleNormalization) return "cloud-scale";
+  if (id == kMinorAxisScaleNormalization) return "minor-axis-scale";
   return "unknown";
 }
 
 Result<std::uint32_t> ParseNormalizationName(std::string_view name) {
   if (name == "fixed-scale") return kFixedScaleNormalization;
   if (name == "cloud-scale") return kCloudScaleNormalization;
-  return Error{"normalisation '" + std::string(name) + "' is not fixed-scale or cloud-scale"};
+  if (name == "minor-axis-scale") return kMinorAxisScaleNormalization;
+  return Error{"normalisation '" + std::string(name) +
+               "' is not fixed-scale, cloud-scale or minor-axis-scale"};
 }
 
 Status ValidateNormalization(const InputNormalization& normalization) {
   if (normalization.id != kFixedScaleNormalization &&
-      normalization.id != kCloudScaleNormalization) {
+      normalization.id != kCloudScaleNormalization &&
+      normalization.id != kMinorAxisScaleNormalization) {
     return Error{"normalization_id " + std::to_string(normalization.id) +
-                 " is not a normalisation BuildToken implements (1 fixed-scale, 2 cloud-scale)"};
+                 " is not a normalisation BuildToken implements (1 fixed-scale, 2 cloud-scale, "
+                 "3 minor-axis-scale)"};
   }
   if (!std::isfinite(normalization.scale_per_m) || !(normalization.scale_per_m > 0.0F)) {
     return Error{"input_scale_per_m " + std::to_string(normalization.scale_per_m) +
@@ -60,6 +65,26 @@ TokenInput BuildToken(std::span<const Pose2D, kParticles> motion_poses,
     const double rms_spread_m = std::sqrt(sum_sq_m2 / kParticles);
     // scale = min(largest, 1/s_u), written so that s_u = 0 needs no division.
     if (rms_spread_m * scale > 1.0) scale = 1.0 / rms_spread_m;
+    limit = static_cast<double>(kMaxCloudScaledValue);
+  } else if (normalization.id == kMinorAxisScaleNormalization) {
+    double xx = 0.0;
+    double yy = 0.0;
+    double xy = 0.0;
+    for (const Pose2D& p : motion_poses) {
+      xx += (p.x_m - gx) * (p.x_m - gx);
+      yy += (p.y_m - gy) * (p.y_m - gy);
+      xy += (p.x_m - gx) * (p.y_m - gy);
+    }
+    xx /= kParticles;
+    yy /= kParticles;
+    xy /= kParticles;
+    // Smaller eigenvalue of [[xx, xy], [xy, yy]]; rounding can leave it a hair below 0.
+    const double half_trace = 0.5 * (xx + yy);
+    const double half_gap = 0.5 * (xx - yy);
+    const double minor_variance_m2 =
+        std::max(0.0, half_trace - std::sqrt(half_gap * half_gap + xy * xy));
+    const double minor_spread_m = std::sqrt(minor_variance_m2);
+    if (minor_spread_m * scale > 1.0) scale = 1.0 / minor_spread_m;
     limit = static_cast<double>(kMaxCloudScaledValue);
   }
 

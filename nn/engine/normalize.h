@@ -14,6 +14,14 @@
 //   magnified further (the first update of a run, when the particles coincide).
 //   Why: nn/train/README.md "Cloud-scale normalisation" — the clouds of the real logs are 4–20×
 //   wider than the simulator's, and with a fixed scale a wide cloud reads as a corridor.
+// Normalisation 3 (minor-axis scale): as 2, but s = the RMS spread of p_u along its *narrowest*
+//   direction (sqrt of the smaller eigenvalue of its 2×2 position covariance). A round cloud
+//   then spans a few units, a cloud on a line (a corridor's free direction, axis ratio 0.005 in
+//   the simulator's featureless corridor against 0.24–0.82 in the office and 0.34–0.58 on the
+//   real logs, tools/offline/cloud-stats) spans the clamp: the token's size says how elongated
+//   the cloud is, which does not depend on the update spacing or the odometry's noise level.
+//   Why: the fixed-scale agents separate the scenes by cloud size, which does not transfer to
+//   Intel; the cloud-scale agents lost that cue and did not learn the shape (nn/train/README.md).
 // Because a token depends only on its own update, the previous token's features are exactly
 // what the engine computed one update earlier, so they are cached instead of recomputed.
 #pragma once
@@ -30,6 +38,7 @@ namespace doa::nn {
 
 inline constexpr std::uint32_t kFixedScaleNormalization = 1;
 inline constexpr std::uint32_t kCloudScaleNormalization = 2;
+inline constexpr std::uint32_t kMinorAxisScaleNormalization = 3;
 // Default fixed input scale: 0.1 m (a typical cloud spread or p_z–p_u offset) becomes 1.0.
 inline constexpr float kDefaultInputScalePerM = 10.0F;
 // Default largest scale of the cloud-scale normalisation: clouds tighter than 1 mm RMS.
@@ -43,7 +52,8 @@ struct InputNormalization {
   float scale_per_m = kDefaultInputScalePerM;
 };
 
-// "fixed-scale" / "cloud-scale" (the names the trainer's --normalization takes).
+// "fixed-scale" / "cloud-scale" / "minor-axis-scale" (the names the trainer's --normalization
+// takes).
 std::string_view NormalizationName(std::uint32_t id);
 Result<std::uint32_t> ParseNormalizationName(std::string_view name);
 // An error naming the field when the id is unknown or the scale is not a positive number.

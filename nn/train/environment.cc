@@ -140,6 +140,7 @@ StepResult Environment::Step(double a) {
   const slam::UpdateRecord& update = im.filter->PendingUpdate();
   const slam::UpdateOutcome outcome = im.filter->CompleteUpdate(a);
   result.applied_a = outcome.degeneracy_factor;
+  im.truth.degenerate = im.pending_degenerate;
   result.reward = ComputeReward(im.options.reward, update, outcome, outcome.degeneracy_factor,
                                 im.previous_a, &im.truth);
   result.degenerate = im.pending_degenerate;

@@ -35,7 +35,9 @@ Status ValidateRewardConfig(const RewardConfig& c) {
         non_negative("beta_score", c.beta_score), non_negative("beta_neff", c.beta_neff),
         non_negative("beta_smoothness", c.beta_smoothness),
         positive("sigma_unit_m", c.sigma_unit_m), non_negative("beta_gain", c.beta_gain),
-        positive("gain_scale_m", c.gain_scale_m), non_negative("action_cost", c.action_cost)}) {
+        positive("gain_scale_m", c.gain_scale_m),
+        non_negative("gain_deadzone_m", c.gain_deadzone_m),
+        non_negative("action_cost", c.action_cost)}) {
     if (!s.ok()) return s;
   }
   return Status::Ok();
@@ -45,6 +47,13 @@ namespace {
 
 double Distance(const Pose2D& a, const Pose2D& b) {
   return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m);
+}
+
+// Soft threshold: sign(Δ)·max(0, |Δ| − deadzone).
+double ShrinkTowardZero(double value, double deadzone) {
+  if (value > deadzone) return value - deadzone;
+  if (value < -deadzone) return value + deadzone;
+  return 0.0;
 }
 
 }  // namespace
@@ -92,7 +101,10 @@ RewardTerms ComputeReward(const RewardConfig& config, const slam::UpdateRecord& 
     t.chosen_error_m = chosen_error / n;
     t.error_gain_m = t.matched_error_m - t.chosen_error_m;
     if (config.kind == RewardKind::kPrivileged) {
-      t.gain = config.beta_gain * (0.5 + 0.5 * std::tanh(t.error_gain_m / config.gain_scale_m));
+      const bool credited = truth->degenerate || !config.gain_only_when_degenerate;
+      const double credited_gain_m =
+          credited ? ShrinkTowardZero(t.error_gain_m, config.gain_deadzone_m) : 0.0;
+      t.gain = config.beta_gain * (0.5 + 0.5 * std::tanh(credited_gain_m / config.gain_scale_m));
       t.action = -config.action_cost * std::clamp(a, 0.0, 1.0);
     }
   }

@@ -22,6 +22,16 @@
 //             counterfactual for free, since p_z is exactly what a = 0 keeps;
 //   action    −action_cost·a: prefer the scan matcher when both are equally good, so that a
 //             stays low in feature-rich scenes (detection) where fusion changes nothing.
+//   dead zone Δ is shrunk toward 0 by gain_deadzone_m before the tanh (0 by default: the
+//             shipped agent's reward): a fusion that moves the particles by a few millimetres
+//             toward the truth earns nothing. Why: under the exploring policy such millimetre
+//             gains credit fusing in feature-rich scenes (gain term 0.57–0.62 > 0.5 of a = 0),
+//             where a steady a costs over a whole run (nn/train/README.md "Tried in session 14").
+//   labelled  with gain_only_when_degenerate the gain counts only on updates whose revolution
+//             the simulator labels degenerate; elsewhere it is the neutral 0.5 and only the
+//             action cost acts, so the feature-rich optimum is a = 0 whatever the millimetre
+//             gains of a single update say. Simulation only, like the gain itself; the policy
+//             still sees only the particle clouds.
 // The policy's input stays the particle clouds; only the reward sees the ground truth.
 #pragma once
 
@@ -54,6 +64,8 @@ struct RewardConfig {
   // Privileged terms (ignored for kPaper).
   double beta_gain = 1.0;
   double gain_scale_m = 0.01;
+  double gain_deadzone_m = 0.0;  // |Δ| below this earns no gain; larger Δ is shrunk by it
+  bool gain_only_when_degenerate = false;  // the gain is neutral on updates labelled not degenerate
   double action_cost = 0.05;
 };
 
@@ -71,15 +83,17 @@ struct RewardTerms {
   double total = 0.0;
   // Raw values.
   double variance_m2 = 0.0;      // σx² + σy² of the chosen poses, m²
-  double error_gain_m = 0.0;     // Δ above, m (computed whenever the truth is given)
+  double error_gain_m = 0.0;     // Δ above, m (computed whenever the truth is given; before the
+                                 // dead zone)
   double chosen_error_m = 0.0;   // mean_i |p_chosen,i − x_true|, m
   double matched_error_m = 0.0;  // mean_i |p_z,i − x_true|, m
 };
 
 // The ground truth of one update, for the privileged terms and the logs.
 struct GroundTruth {
-  Pose2D true_pose;        // world frame, at the update's stamp
-  Pose2D world_from_odom;  // maps the filter's (odometry) frame into the world frame
+  Pose2D true_pose;         // world frame, at the update's stamp
+  Pose2D world_from_odom;   // maps the filter's (odometry) frame into the world frame
+  bool degenerate = false;  // the simulator's label of the update's revolution
 };
 
 // a_t and a_{t−1} as applied (clamped). `truth` may be null (real data): the privileged terms

@@ -31,14 +31,18 @@ std::string TrainUsage() {
   --action-cost X          privileged: cost per unit of a (default 0.05)
   --beta-gain X            privileged: weight of the ground-truth gain (default 1)
   --gain-scale M           privileged: tanh scale of the error gain, m (default 0.01)
+  --gain-deadzone M        privileged: error gains below M earn nothing, larger ones are
+                           shrunk by M (default 0)
+  --gain-when-degenerate   privileged: the gain counts only on updates the simulator labels
+                           degenerate (neutral elsewhere; default: on every update)
   --sigma-unit M           length unit of sigma_x^2 + sigma_y^2 in eq. (15) (default 0.1)
   --lr X --gamma X --clip X --epochs N --minibatch N --gae-lambda X   PPO (0.002 0.98 0.2 5 200 0)
   --sigma-start X --sigma-end X   exploration sigma on the logit per stage (default 1.0 0.2)
   --beam-step K            matcher and map beam decimation (default 8)
-  --normalization fixed-scale|cloud-scale   network input normalisation (nn/engine/normalize.h;
-                           default fixed-scale)
+  --normalization fixed-scale|cloud-scale|minor-axis-scale   network input normalisation
+                           (nn/engine/normalize.h; default fixed-scale)
   --input-scale X          network input per metre: the scale (fixed-scale, default 10) or the
-                           largest scale (cloud-scale, default 1000)
+                           largest scale (cloud-scale, minor-axis-scale: default 1000)
   --checkpoint-every N     iterations between checkpoints (default 5)
   --max-iterations N       stop with a checkpoint after N iterations (resume later)
   --quiet                  no progress lines
@@ -98,6 +102,10 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
       t.quiet = true;
       continue;
     }
+    if (flag == "--gain-when-degenerate") {
+      t.environment.reward.gain_only_when_degenerate = true;
+      continue;
+    }
     if (i + 1 >= args.size()) return Error{fmt::format("{} needs a value (or is unknown)", flag)};
     const std::string& v = args[++i];
     Status s = Status::Ok();
@@ -133,6 +141,8 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
       s = ParseNumber(flag, v, t.environment.reward.beta_gain);
     else if (flag == "--gain-scale")
       s = ParseNumber(flag, v, t.environment.reward.gain_scale_m);
+    else if (flag == "--gain-deadzone")
+      s = ParseNumber(flag, v, t.environment.reward.gain_deadzone_m);
     else if (flag == "--sigma-unit")
       s = ParseNumber(flag, v, t.environment.reward.sigma_unit_m);
     else if (flag == "--lr")
@@ -170,7 +180,8 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
     if (!s.ok()) return s.error();
   }
   if (t.run_dir.empty()) return Error{"--run-dir is required"};
-  if (!input_scale_given && t.environment.normalization.id == nn::kCloudScaleNormalization) {
+  if (!input_scale_given && (t.environment.normalization.id == nn::kCloudScaleNormalization ||
+                             t.environment.normalization.id == nn::kMinorAxisScaleNormalization)) {
     t.environment.normalization.scale_per_m = nn::kDefaultCloudScaleMaxPerM;
   }
   if (Status s = nn::ValidateNormalization(t.environment.normalization); !s.ok()) {
@@ -262,14 +273,16 @@ std::string DescribeTrainConfig(const TrainCommand& c) {
   std::string out = fmt::format(
       "ablation = \"{}\"\nseed = {}\nworkers = {}\nepisodes_per_iteration = {}\n"
       "episode_steps = {}\nreward = \"{}\"\nbeta = [{}, {}, {}, {}]\nsigma_unit_m = {}\n"
-      "beta_gain = {}\ngain_scale_m = {}\naction_cost = {}\n"
+      "beta_gain = {}\ngain_scale_m = {}\ngain_deadzone_m = {}\ngain_only_when_degenerate = {}\n"
+      "action_cost = {}\n"
       "learning_rate = {}\ngamma = {}\nclip = {}\nepochs = {}\nminibatch = {}\ngae_lambda = {}\n"
       "critic = \"{}\"\nsigma_start = {}\nsigma_end = {}\nbeam_step = {}\n"
       "register_beam_step = {}\nnormalization = \"{}\"\ninput_scale_per_m = {}\n",
       c.ablation, t.seed, t.workers, t.episodes_per_iteration, t.environment.episode_steps,
       RewardKindName(r.kind), r.beta_covariance, r.beta_score, r.beta_neff, r.beta_smoothness,
-      r.sigma_unit_m, r.beta_gain, r.gain_scale_m, r.action_cost, t.ppo.learning_rate, t.ppo.gamma,
-      t.ppo.clip, t.ppo.epochs, t.ppo.minibatch, t.ppo.gae_lambda,
+      r.sigma_unit_m, r.beta_gain, r.gain_scale_m, r.gain_deadzone_m, r.gain_only_when_degenerate,
+      r.action_cost, t.ppo.learning_rate, t.ppo.gamma, t.ppo.clip, t.ppo.epochs, t.ppo.minibatch,
+      t.ppo.gae_lambda,
       !t.ppo.use_critic ? "none" : (t.separate_critic ? "separate" : "shared backbone"),
       t.exploration.sigma_start, t.exploration.sigma_end, t.environment.filter.beam_step,
       t.environment.filter.register_beam_step,

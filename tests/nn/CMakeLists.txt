@@ -1,6 +1,7 @@
 # nn: engines, weights file, goldens (native and under qemu-aarch64), allocation count, fuzzer.
 doa_test(NAME nn_test SOURCES doaw_test.cc engine_test.cc fixed_parity_test.cc golden_test.cc
          normalize_cloud_scale_test.cc
+         normalize_minor_axis_test.cc
          test_support.cc
          DEPS doa::nn doa::common)
 # Own binary: it replaces the global operator new.

@@ -124,9 +124,9 @@ TEST(CloudScaleNormalizeTest, NamesAndValidation) {
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("'unit'"), std::string::npos);
   EXPECT_TRUE(ValidateNormalization(kCloudScale).ok());
-  const Status unknown = ValidateNormalization({3, 10.0F});
+  const Status unknown = ValidateNormalization({4, 10.0F});
   ASSERT_FALSE(unknown.ok());
-  EXPECT_NE(unknown.error().message.find("normalization_id 3"), std::string::npos);
+  EXPECT_NE(unknown.error().message.find("normalization_id 4"), std::string::npos);
   EXPECT_FALSE(ValidateNormalization({kCloudScaleNormalization, 0.0F}).ok());
   EXPECT_FALSE(ValidateNormalization({kFixedScaleNormalization, NAN}).ok());
 }

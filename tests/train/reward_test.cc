@@ -77,6 +77,47 @@ TEST(RewardTest, PrivilegedGainRewardsMovingTowardTheTruthAndChargesTheAction) {
   EXPECT_DOUBLE_EQ(ComputeReward(config, same.update, same.outcome, 0.0, 0.0, &truth).gain, 0.5);
 }
 
+TEST(RewardTest, DeadZoneCreditsOnlyTheGainBeyondIt) {
+  GroundTruth truth;
+  truth.true_pose = {1.0, 0.0, 0.0};
+  RewardConfig config;
+  config.kind = RewardKind::kPrivileged;
+  config.gain_deadzone_m = 0.003;
+  // A 2 mm improvement is inside the dead zone: neutral, as if nothing changed.
+  Fixture small({1.01, 0.0, 0.0}, {1.008, 0.0, 0.0}, 80.0, 100, 30.0);
+  const RewardTerms s = ComputeReward(config, small.update, small.outcome, 0.5, 0.5, &truth);
+  EXPECT_NEAR(s.error_gain_m, 0.002, 1e-12);  // the raw Δ is still logged
+  EXPECT_DOUBLE_EQ(s.gain, 0.5);
+  // 8 cm of improvement is credited as 7.7 cm; 8 cm of harm as −7.7 cm.
+  Fixture large({1.1, 0.0, 0.0}, {1.02, 0.0, 0.0}, 80.0, 100, 30.0);
+  EXPECT_NEAR(ComputeReward(config, large.update, large.outcome, 0.5, 0.5, &truth).gain,
+              0.5 + 0.5 * std::tanh(0.077 / 0.01), 1e-12);
+  Fixture harm({1.02, 0.0, 0.0}, {1.1, 0.0, 0.0}, 80.0, 100, 30.0);
+  EXPECT_NEAR(ComputeReward(config, harm.update, harm.outcome, 0.5, 0.5, &truth).gain,
+              0.5 - 0.5 * std::tanh(0.077 / 0.01), 1e-12);
+  config.gain_deadzone_m = -0.001;
+  EXPECT_NE(ValidateRewardConfig(config).error().message.find("gain_deadzone_m"),
+            std::string::npos);
+}
+
+TEST(RewardTest, LabelGateMakesTheGainNeutralOnUpdatesNotLabelledDegenerate) {
+  // p_z 0.1 m off, the kept pose 0.02 m off: fusing helped by 8 cm.
+  Fixture f({1.1, 0.0, 0.0}, {1.02, 0.0, 0.0}, 80.0, 100, 30.0);
+  GroundTruth truth;
+  truth.true_pose = {1.0, 0.0, 0.0};
+  RewardConfig config;
+  config.kind = RewardKind::kPrivileged;
+  config.gain_only_when_degenerate = true;
+  truth.degenerate = false;
+  const RewardTerms plain = ComputeReward(config, f.update, f.outcome, 0.8, 0.8, &truth);
+  EXPECT_DOUBLE_EQ(plain.gain, 0.5);
+  EXPECT_NEAR(plain.error_gain_m, 0.08, 1e-12);   // still logged
+  EXPECT_NEAR(plain.action, -0.05 * 0.8, 1e-12);  // the action cost still acts
+  truth.degenerate = true;
+  EXPECT_NEAR(ComputeReward(config, f.update, f.outcome, 0.8, 0.8, &truth).gain,
+              0.5 + 0.5 * std::tanh(0.08 / 0.01), 1e-12);
+}
+
 TEST(RewardTest, WorldFromOdomIsAppliedBeforeComparingWithTheTruth) {
   Fixture f({1.0, 0.0, 0.0}, {1.0, 0.0, 0.0}, 80.0, 100, 30.0);
   GroundTruth truth;

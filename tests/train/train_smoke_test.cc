@@ -157,6 +157,23 @@ TEST(TrainSmokeTest, AblationPresetsChangeTheStages) {
   EXPECT_FALSE(ParseTrainCommand({"--lr", "0.1"}).ok());  // no --run-dir
 }
 
+TEST(TrainSmokeTest, TheGainDeadZoneAndLabelGateAreOptionsTheRunRecords) {
+  auto plain = ParseTrainCommand({"--run-dir", "x"});
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(plain->config.environment.reward.gain_deadzone_m, 0.0);
+  EXPECT_FALSE(plain->config.environment.reward.gain_only_when_degenerate);
+  auto gated = ParseTrainCommand(
+      {"--run-dir", "x", "--gain-deadzone", "0.003", "--gain-when-degenerate", "--seed", "4"});
+  ASSERT_TRUE(gated.ok()) << gated.error().message;
+  EXPECT_EQ(gated->config.environment.reward.gain_deadzone_m, 0.003);
+  EXPECT_TRUE(gated->config.environment.reward.gain_only_when_degenerate);
+  EXPECT_EQ(gated->config.seed, 4U);
+  const std::string described = DescribeTrainConfig(*gated);
+  EXPECT_NE(described.find("gain_deadzone_m = 0.003"), std::string::npos) << described;
+  EXPECT_NE(described.find("gain_only_when_degenerate = true"), std::string::npos) << described;
+  EXPECT_FALSE(ParseTrainCommand({"--run-dir", "x", "--gain-deadzone", "-1"}).ok());
+}
+
 TEST(TrainSmokeTest, TheNormalisationIsAnOptionAndTheRunRemembersIt) {
   auto fixed = ParseTrainCommand({"--run-dir", "x"});
   ASSERT_TRUE(fixed.ok());
@@ -170,6 +187,10 @@ TEST(TrainSmokeTest, TheNormalisationIsAnOptionAndTheRunRemembersIt) {
       {"--run-dir", "x", "--input-scale", "250", "--normalization", "cloud-scale"});
   ASSERT_TRUE(scaled.ok());
   EXPECT_EQ(scaled->config.environment.normalization.scale_per_m, 250.0F);
+  auto minor = ParseTrainCommand({"--run-dir", "x", "--normalization", "minor-axis-scale"});
+  ASSERT_TRUE(minor.ok()) << minor.error().message;
+  EXPECT_EQ(minor->config.environment.normalization.id, nn::kMinorAxisScaleNormalization);
+  EXPECT_EQ(minor->config.environment.normalization.scale_per_m, nn::kDefaultCloudScaleMaxPerM);
   auto bad = ParseTrainCommand({"--run-dir", "x", "--normalization", "unit"});
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("--normalization"), std::string::npos);
