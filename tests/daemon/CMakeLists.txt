@@ -22,4 +22,6 @@ endif()
 doa_test(NAME daemon_firmware_test SOURCES firmware_test.cc DEPS doa::common)
 # The pty replay plays the lidar in real time: beside other emulated tests the qemu-user daemon
 # falls behind (25 of 36 revolutions in a parallel ctest run, 31-35 alone), so it runs alone.
-set_tests_properties(daemon_replay_test PROPERTIES RUN_SERIAL TRUE)
+if(TEST daemon_replay_test)  # not defined in builds without tests (the fuzz preset)
+  set_tests_properties(daemon_replay_test PROPERTIES RUN_SERIAL TRUE)
+endif()
