@@ -128,6 +128,20 @@ Status TruncateCsv(const std::string& path, int limit) {
   return WriteFileAtomically(path, out);
 }
 
+// Copies the checkpoint directory (model, optimiser, state) to `snapshot`, replacing it; written
+// beside and renamed, so an interrupted copy never leaves a half snapshot under that name.
+Status SnapshotCheckpoint(const std::string& checkpoint, const std::string& snapshot) {
+  std::error_code ec;
+  const std::string partial = snapshot + ".partial";
+  std::filesystem::remove_all(partial, ec);
+  std::filesystem::copy(checkpoint, partial, std::filesystem::copy_options::recursive, ec);
+  if (ec) return Error{fmt::format("{}: cannot copy the checkpoint: {}", partial, ec.message())};
+  std::filesystem::remove_all(snapshot, ec);
+  std::filesystem::rename(partial, snapshot, ec);
+  if (ec) return Error{fmt::format("{}: cannot write: {}", snapshot, ec.message())};
+  return Status::Ok();
+}
+
 void AppendLine(const std::string& path, const std::string& header, const std::string& line) {
   const bool fresh = !std::filesystem::exists(path);
   std::ofstream out(path, std::ios::app);
@@ -337,6 +351,15 @@ Status Train(const TrainConfig& config) {
         torch::save(learner.optimizer(), checkpoint + "/optimizer.pt");
         if (Status s = WriteFileAtomically(checkpoint + "/state.txt", StateText(saved)); !s.ok()) {
           return s;
+        }
+        if (stage_done) {
+          // Kept at every stage's end, so a later stage can be rerun with other options
+          // without the stages before it (nn/train/README.md, "Branching a run").
+          if (Status s = SnapshotCheckpoint(checkpoint, config.run_dir + "/checkpoint-stage" +
+                                                            std::to_string(state.stage + 1));
+              !s.ok()) {
+            return s;
+          }
         }
         if (config.plot) PlotCurves(config.run_dir);
       }

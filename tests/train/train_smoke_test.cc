@@ -6,6 +6,9 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
 
 #include "nn/torch_model/doa_torch_model.h"
 #include "nn/train/export.h"
@@ -123,6 +126,48 @@ TEST(TrainSmokeTest, ResumingFromACheckpointReproducesTheUninterruptedRun) {
   }
   std::filesystem::remove_all(whole.run_dir);
   std::filesystem::remove_all(part.run_dir);
+}
+
+// Every stage's end is kept as checkpoint-stage<N>/; resuming a copy of it in a new run
+// directory (how a later stage is rerun with other options) continues exactly where the
+// uninterrupted run went on.
+TEST(TrainSmokeTest, TheEndOfEachStageIsKeptAndABranchFromItReproducesTheRun) {
+  const std::string scenario = testing::WriteTinyScenario("branch");
+  TrainConfig whole = TinyConfig(RunDir("stages"), scenario);
+  whole.stages[0].episodes = 2;
+  StageConfig second = whole.stages[0];
+  second.name = "second";
+  second.freeze_backbone = true;
+  whole.stages.push_back(second);
+  ASSERT_TRUE(Train(whole).ok());
+  const std::string snapshot = whole.run_dir + "/checkpoint-stage1";
+  ASSERT_TRUE(std::filesystem::exists(snapshot + "/model.pt"));
+  ASSERT_TRUE(std::filesystem::exists(whole.run_dir + "/checkpoint-stage2/state.txt"));
+  EXPECT_FALSE(std::filesystem::exists(snapshot + ".partial"));
+  std::ifstream state(snapshot + "/state.txt");
+  const std::string text((std::istreambuf_iterator<char>(state)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("stage=1\nepisode_in_stage=0\nglobal_episode=2\n"), std::string::npos)
+      << text;
+
+  TrainConfig branch = whole;
+  branch.run_dir = RunDir("branch");
+  std::filesystem::create_directories(branch.run_dir);
+  std::filesystem::copy(snapshot, branch.run_dir + "/checkpoint",
+                        std::filesystem::copy_options::recursive);
+  std::filesystem::copy_file(whole.run_dir + "/episodes.csv", branch.run_dir + "/episodes.csv");
+  branch.resume = true;
+  ASSERT_TRUE(Train(branch).ok());
+  nn::DoaNet a, b;
+  torch::load(a, whole.run_dir + "/final/model.pt");
+  torch::load(b, branch.run_dir + "/final/model.pt");
+  const auto pa = a->parameters();
+  const auto pb = b->parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "parameter " << i;
+  }
+  std::filesystem::remove_all(whole.run_dir);
+  std::filesystem::remove_all(branch.run_dir);
 }
 
 TEST(TrainSmokeTest, AblationPresetsChangeTheStages) {
