@@ -7,7 +7,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <string>
 
 #include "nn/torch_model/doa_torch_model.h"
@@ -145,7 +144,8 @@ TEST(TrainSmokeTest, TheEndOfEachStageIsKeptAndABranchFromItReproducesTheRun) {
   ASSERT_TRUE(std::filesystem::exists(whole.run_dir + "/checkpoint-stage2/state.txt"));
   EXPECT_FALSE(std::filesystem::exists(snapshot + ".partial"));
   std::ifstream state(snapshot + "/state.txt");
-  const std::string text((std::istreambuf_iterator<char>(state)), std::istreambuf_iterator<char>());
+  std::string text;
+  for (std::string line; std::getline(state, line);) text += line + "\n";
   EXPECT_NE(text.find("stage=1\nepisode_in_stage=0\nglobal_episode=2\n"), std::string::npos)
       << text;
 
