@@ -68,6 +68,19 @@ std::string RunDir(const std::string& name) {
       .string();
 }
 
+// Both runs' final/model.pt hold bit-identical parameters.
+void ExpectSameFinalModel(const std::string& run_a, const std::string& run_b) {
+  nn::DoaNet a, b;
+  torch::load(a, run_a + "/final/model.pt");
+  torch::load(b, run_b + "/final/model.pt");
+  const auto pa = a->parameters();
+  const auto pb = b->parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "parameter " << i;
+  }
+}
+
 TEST(TrainSmokeTest, PpoImprovesTheReturnAndTheExportPassesParity) {
   const std::string scenario = testing::WriteTinyScenario("smoke");
   const TrainConfig config = TinyConfig(RunDir("a"), scenario);
@@ -114,15 +127,7 @@ TEST(TrainSmokeTest, ResumingFromACheckpointReproducesTheUninterruptedRun) {
   rest.max_iterations = 0;
   rest.resume = true;
   ASSERT_TRUE(Train(rest).ok());
-  nn::DoaNet a, b;
-  torch::load(a, whole.run_dir + "/final/model.pt");
-  torch::load(b, part.run_dir + "/final/model.pt");
-  const auto pa = a->parameters();
-  const auto pb = b->parameters();
-  ASSERT_EQ(pa.size(), pb.size());
-  for (std::size_t i = 0; i < pa.size(); ++i) {
-    EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "parameter " << i;
-  }
+  ExpectSameFinalModel(whole.run_dir, part.run_dir);
   std::filesystem::remove_all(whole.run_dir);
   std::filesystem::remove_all(part.run_dir);
 }
@@ -157,15 +162,7 @@ TEST(TrainSmokeTest, TheEndOfEachStageIsKeptAndABranchFromItReproducesTheRun) {
   std::filesystem::copy_file(whole.run_dir + "/episodes.csv", branch.run_dir + "/episodes.csv");
   branch.resume = true;
   ASSERT_TRUE(Train(branch).ok());
-  nn::DoaNet a, b;
-  torch::load(a, whole.run_dir + "/final/model.pt");
-  torch::load(b, branch.run_dir + "/final/model.pt");
-  const auto pa = a->parameters();
-  const auto pb = b->parameters();
-  ASSERT_EQ(pa.size(), pb.size());
-  for (std::size_t i = 0; i < pa.size(); ++i) {
-    EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "parameter " << i;
-  }
+  ExpectSameFinalModel(whole.run_dir, branch.run_dir);
   std::filesystem::remove_all(whole.run_dir);
   std::filesystem::remove_all(branch.run_dir);
 }
