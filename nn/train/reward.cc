@@ -37,7 +37,8 @@ Status ValidateRewardConfig(const RewardConfig& c) {
         positive("sigma_unit_m", c.sigma_unit_m), non_negative("beta_gain", c.beta_gain),
         positive("gain_scale_m", c.gain_scale_m),
         non_negative("gain_deadzone_m", c.gain_deadzone_m),
-        non_negative("action_cost", c.action_cost)}) {
+        non_negative("action_cost", c.action_cost), non_negative("beta_error", c.beta_error),
+        positive("error_scale_m", c.error_scale_m)}) {
     if (!s.ok()) return s;
   }
   return Status::Ok();
@@ -106,9 +107,10 @@ RewardTerms ComputeReward(const RewardConfig& config, const slam::UpdateRecord& 
           credited ? ShrinkTowardZero(t.error_gain_m, config.gain_deadzone_m) : 0.0;
       t.gain = config.beta_gain * (0.5 + 0.5 * std::tanh(credited_gain_m / config.gain_scale_m));
       t.action = -config.action_cost * std::clamp(a, 0.0, 1.0);
+      t.error = config.beta_error * std::exp(-t.chosen_error_m / config.error_scale_m);
     }
   }
-  t.total = t.covariance + t.score + t.neff + t.smoothness + t.gain + t.action;
+  t.total = t.covariance + t.score + t.neff + t.smoothness + t.gain + t.action + t.error;
   return t;
 }
 

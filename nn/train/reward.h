@@ -32,6 +32,15 @@
 //             action cost acts, so the feature-rich optimum is a = 0 whatever the millimetre
 //             gains of a single update say. Simulation only, like the gain itself; the policy
 //             still sees only the particle clouds.
+//   error     β_error·exp(−e / error_scale_m), e = mean_i |p_chosen,i − x_true| (0 by default):
+//             the absolute error of the cloud the filter continues with — issue 7's "rewards low
+//             ground-truth pose error". Why, beside the gain: the gain is one update's
+//             counterfactual and is myopic near a = 1. In a smooth corridor Δ is the same at
+//             a = 0.9 and 0.99 (54.8 / 52.9 mm per update) while the error after 200 updates
+//             halves (3.9 → 2.1 m; 600 updates of the featureless corridor: 18.9 → 4.8 m) —
+//             what a ≈ 1 buys is which particles survive the later resamplings, which only the
+//             error itself sees (nn/train/README.md "Tried in session 17"). Its credit spans
+//             many updates, so it is meant to be used with GAE (--gae-lambda).
 // The policy's input stays the particle clouds; only the reward sees the ground truth.
 #pragma once
 
@@ -67,6 +76,8 @@ struct RewardConfig {
   double gain_deadzone_m = 0.0;  // |Δ| below this earns no gain; larger Δ is shrunk by it
   bool gain_only_when_degenerate = false;  // the gain is neutral on updates labelled not degenerate
   double action_cost = 0.05;
+  double beta_error = 0.0;     // weight of the absolute-error term (0: off, the shipped reward)
+  double error_scale_m = 1.0;  // e at which the error term has fallen to 1/e
 };
 
 // Checks ranges; the error names the field.
@@ -80,6 +91,7 @@ struct RewardTerms {
   double smoothness = 0.0;  // −β4·(a_t − a_{t−1})²
   double gain = 0.0;        // β_gain·(0.5 + 0.5·tanh(Δ/scale)), privileged only
   double action = 0.0;      // −action_cost·a, privileged only
+  double error = 0.0;       // β_error·exp(−e/error_scale_m), privileged only
   double total = 0.0;
   // Raw values.
   double variance_m2 = 0.0;      // σx² + σy² of the chosen poses, m²

@@ -89,6 +89,7 @@ struct RolloutPool::Worker {
       s.smoothness += step.reward.smoothness;
       s.gain += step.reward.gain;
       s.action += step.reward.action;
+      s.error += step.reward.error;
       s.total += step.reward.total;
       s.error_gain_m += step.reward.error_gain_m;
       out->final_error_m = step.reward.chosen_error_m;

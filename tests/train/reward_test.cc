@@ -118,6 +118,30 @@ TEST(RewardTest, LabelGateMakesTheGainNeutralOnUpdatesNotLabelledDegenerate) {
               0.5 + 0.5 * std::tanh(0.08 / 0.01), 1e-12);
 }
 
+TEST(RewardTest, ErrorTermRewardsALowAbsoluteErrorOnlyWhenWeighted) {
+  // p_z 0.1 m off, the kept pose 0.5 m off the truth.
+  Fixture f({1.1, 0.0, 0.0}, {1.5, 0.0, 0.0}, 80.0, 100, 30.0);
+  GroundTruth truth;
+  truth.true_pose = {1.0, 0.0, 0.0};
+  RewardConfig config;
+  config.kind = RewardKind::kPrivileged;
+  const RewardTerms off = ComputeReward(config, f.update, f.outcome, 0.5, 0.5, &truth);
+  EXPECT_DOUBLE_EQ(off.error, 0.0);  // β_error = 0 by default: the shipped reward is unchanged
+  config.beta_error = 2.0;
+  config.error_scale_m = 0.25;
+  const RewardTerms on = ComputeReward(config, f.update, f.outcome, 0.5, 0.5, &truth);
+  EXPECT_NEAR(on.error, 2.0 * std::exp(-0.5 / 0.25), 1e-12);
+  EXPECT_NEAR(on.total, off.total + on.error, 1e-12);
+  // A smaller error earns more; the paper reward never sees the truth.
+  Fixture close({1.1, 0.0, 0.0}, {1.05, 0.0, 0.0}, 80.0, 100, 30.0);
+  EXPECT_GT(ComputeReward(config, close.update, close.outcome, 0.5, 0.5, &truth).error, on.error);
+  config.kind = RewardKind::kPaper;
+  EXPECT_DOUBLE_EQ(ComputeReward(config, f.update, f.outcome, 0.5, 0.5, &truth).error, 0.0);
+  config.kind = RewardKind::kPrivileged;
+  config.error_scale_m = 0.0;
+  EXPECT_NE(ValidateRewardConfig(config).error().message.find("error_scale_m"), std::string::npos);
+}
+
 TEST(RewardTest, WorldFromOdomIsAppliedBeforeComparingWithTheTruth) {
   Fixture f({1.0, 0.0, 0.0}, {1.0, 0.0, 0.0}, 80.0, 100, 30.0);
   GroundTruth truth;
