@@ -138,7 +138,8 @@ PpoStats PpoLearner::Update(const std::vector<EpisodeRecord>& episodes, double s
   std::iota(order.begin(), order.end(), 0);
   std::mt19937_64 shuffle(shuffle_seed);
   int minibatches = 0;
-  for (int epoch = 0; epoch < config_.epochs; ++epoch) {
+  bool stop = false;
+  for (int epoch = 0; epoch < config_.epochs && !stop; ++epoch) {
     std::shuffle(order.begin(), order.end(), shuffle);
     for (std::int64_t start = 0; start < n; start += config_.minibatch) {
       const std::int64_t count = std::min<std::int64_t>(config_.minibatch, n - start);
@@ -149,7 +150,17 @@ PpoStats PpoLearner::Update(const std::vector<EpisodeRecord>& episodes, double s
       const torch::Tensor logp =
           -0.5 * ((actions.index_select(0, index) - out.logit) / sigma).pow(2) - std::log(sigma) -
           0.5 * std::log(2.0 * std::numbers::pi);
-      const torch::Tensor ratio = torch::exp(logp - old_logp.index_select(0, index));
+      const torch::Tensor log_ratio = logp - old_logp.index_select(0, index);
+      const torch::Tensor ratio = torch::exp(log_ratio);
+      double minibatch_kl = 0.0;
+      {
+        torch::NoGradGuard no_grad;
+        minibatch_kl = ((ratio - 1.0) - log_ratio).mean().item<double>();
+      }
+      if (config_.target_kl > 0.0 && minibatch_kl > 1.5 * config_.target_kl) {
+        stop = true;
+        break;
+      }
       const torch::Tensor adv = adv_t.index_select(0, index);
       const torch::Tensor surrogate = torch::min(
           ratio * adv, torch::clamp(ratio, 1.0 - config_.clip, 1.0 + config_.clip) * adv);
@@ -166,8 +177,7 @@ PpoStats PpoLearner::Update(const std::vector<EpisodeRecord>& episodes, double s
       optimizer_->step();
       {
         torch::NoGradGuard no_grad;
-        const torch::Tensor log_ratio = logp - old_logp.index_select(0, index);
-        stats.approx_kl += ((ratio - 1.0) - log_ratio).mean().item<double>();
+        stats.approx_kl += minibatch_kl;
         stats.clip_fraction +=
             ((ratio - 1.0).abs() > config_.clip).to(torch::kFloat).mean().item<double>();
         stats.policy_loss += policy_loss.item<double>();
@@ -176,6 +186,7 @@ PpoStats PpoLearner::Update(const std::vector<EpisodeRecord>& episodes, double s
       ++minibatches;
     }
   }
+  stats.minibatches = minibatches;
   if (minibatches > 0) {
     stats.policy_loss /= minibatches;
     stats.value_loss /= minibatches;

@@ -27,6 +27,13 @@ struct PpoConfig {
   double value_coefficient = 0.5;
   double max_grad_norm = 0.5;
   double gae_lambda = 0.0;  // 0: one-step TD advantage
+  // > 0: a batch's remaining minibatches (all epochs) are skipped once a minibatch's approximate
+  // KL to the batch's old policy exceeds 1.5·target_kl, before its step (the usual PPO
+  // safeguard). 0: off, every epoch runs (the paper's setting, the shipped weights). Why: with a
+  // fixed learning rate the same logit step is a larger policy change the smaller the
+  // exploration σ; late in a stage the median KL per batch reached 0.1–0.5 (nn/train/README.md
+  // "Tried in session 17").
+  double target_kl = 0.0;
   bool use_critic = true;
   // The critic head predicts V·(1 − γ): returns of ~1/(1 − γ) rewards stay O(1) for the head.
   bool scale_values = true;
@@ -40,6 +47,7 @@ struct PpoStats {
   double mean_advantage = 0.0;  // before normalisation
   double explained_variance = 0.0;
   int transitions = 0;
+  int minibatches = 0;  // optimiser steps taken (fewer than epochs × batches after a KL stop)
 };
 
 class PpoLearner {

@@ -40,6 +40,8 @@ std::string TrainUsage() {
   --error-scale M          privileged: error at which that term falls to 1/e, m (default 1)
   --sigma-unit M           length unit of sigma_x^2 + sigma_y^2 in eq. (15) (default 0.1)
   --lr X --gamma X --clip X --epochs N --minibatch N --gae-lambda X   PPO (0.002 0.98 0.2 5 200 0)
+  --target-kl X            stop a batch's epochs once a minibatch's approximate KL passes
+                           1.5 X (default 0: off, every epoch runs)
   --sigma-start X --sigma-end X   exploration sigma on the logit per stage (default 1.0 0.2)
   --beam-step K            matcher and map beam decimation (default 8)
   --normalization fixed-scale|cloud-scale|minor-axis-scale   network input normalisation
@@ -164,6 +166,8 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
       s = ParseNumber(flag, v, t.ppo.minibatch);
     else if (flag == "--gae-lambda")
       s = ParseNumber(flag, v, t.ppo.gae_lambda);
+    else if (flag == "--target-kl")
+      s = ParseNumber(flag, v, t.ppo.target_kl);
     else if (flag == "--sigma-start")
       s = ParseNumber(flag, v, t.exploration.sigma_start);
     else if (flag == "--sigma-end")
@@ -202,6 +206,7 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
   if (!(t.ppo.gae_lambda >= 0.0 && t.ppo.gae_lambda <= 1.0))
     return Error{"--gae-lambda must be in [0, 1]"};
   if (!(t.ppo.learning_rate > 0.0)) return Error{"--lr must be > 0"};
+  if (!(t.ppo.target_kl >= 0.0)) return Error{"--target-kl must be >= 0"};
   if (!(t.ppo.clip > 0.0)) return Error{"--clip must be > 0"};
   if (!(t.exploration.sigma_start > 0.0 && t.exploration.sigma_end > 0.0)) {
     return Error{"--sigma-start and --sigma-end must be > 0"};
@@ -282,14 +287,15 @@ std::string DescribeTrainConfig(const TrainCommand& c) {
       "episode_steps = {}\nreward = \"{}\"\nbeta = [{}, {}, {}, {}]\nsigma_unit_m = {}\n"
       "beta_gain = {}\ngain_scale_m = {}\ngain_deadzone_m = {}\ngain_only_when_degenerate = {}\n"
       "action_cost = {}\nbeta_error = {}\nerror_scale_m = {}\n"
-      "learning_rate = {}\ngamma = {}\nclip = {}\nepochs = {}\nminibatch = {}\ngae_lambda = {}\n"
+      "learning_rate = {}\ngamma = {}\nclip = {}\nepochs = {}\nminibatch = {}\n"
+      "gae_lambda = {}\ntarget_kl = {}\n"
       "critic = \"{}\"\nsigma_start = {}\nsigma_end = {}\nbeam_step = {}\n"
       "register_beam_step = {}\nnormalization = \"{}\"\ninput_scale_per_m = {}\n",
       c.ablation, t.seed, t.workers, t.episodes_per_iteration, t.environment.episode_steps,
       RewardKindName(r.kind), r.beta_covariance, r.beta_score, r.beta_neff, r.beta_smoothness,
       r.sigma_unit_m, r.beta_gain, r.gain_scale_m, r.gain_deadzone_m, r.gain_only_when_degenerate,
       r.action_cost, r.beta_error, r.error_scale_m, t.ppo.learning_rate, t.ppo.gamma, t.ppo.clip,
-      t.ppo.epochs, t.ppo.minibatch, t.ppo.gae_lambda,
+      t.ppo.epochs, t.ppo.minibatch, t.ppo.gae_lambda, t.ppo.target_kl,
       !t.ppo.use_critic ? "none" : (t.separate_critic ? "separate" : "shared backbone"),
       t.exploration.sigma_start, t.exploration.sigma_end, t.environment.filter.beam_step,
       t.environment.filter.register_beam_step,

@@ -155,7 +155,7 @@ constexpr const char* kEpisodeHeader =
     "detection_ratio,sigma,wall_s,error_term";
 constexpr const char* kUpdateHeader =
     "iteration,stage,episodes_done,transitions,policy_loss,value_loss,approx_kl,clip_fraction,"
-    "explained_variance,mean_advantage,sigma,wall_s";
+    "explained_variance,mean_advantage,sigma,wall_s,minibatches";
 
 std::string EpisodeLine(const EpisodeRecord& r, int stage) {
   const double steps = std::max<double>(1.0, static_cast<double>(r.transitions.size()));
@@ -310,12 +310,13 @@ Status Train(const TrainConfig& config) {
         batch_return += r.Return() / count;
         recent_returns.push_back(r.Return());
       }
-      AppendLine(updates_csv, kUpdateHeader,
-                 fmt::format("{},{},{},{},{:.6f},{:.6f},{:.6f},{:.4f},{:.4f},{:.5f},{:.4f},{:.1f}",
-                             state.iteration, state.stage + 1, state.global_episode + count,
-                             stats.transitions, stats.policy_loss, stats.value_loss,
-                             stats.approx_kl, stats.clip_fraction, stats.explained_variance,
-                             stats.mean_advantage, sigma, wall_s));
+      AppendLine(
+          updates_csv, kUpdateHeader,
+          fmt::format("{},{},{},{},{:.6f},{:.6f},{:.6f},{:.4f},{:.4f},{:.5f},{:.4f},{:.1f},{}",
+                      state.iteration, state.stage + 1, state.global_episode + count,
+                      stats.transitions, stats.policy_loss, stats.value_loss, stats.approx_kl,
+                      stats.clip_fraction, stats.explained_variance, stats.mean_advantage, sigma,
+                      wall_s, stats.minibatches));
       state.episode_in_stage += count;
       state.global_episode += count;
       episodes_this_process += count;

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "nn/torch_model/doa_torch_model.h"
 #include "nn/train/export.h"
@@ -214,6 +215,44 @@ TEST(TrainSmokeTest, TheGainDeadZoneAndLabelGateAreOptionsTheRunRecords) {
   EXPECT_NE(described.find("gain_deadzone_m = 0.003"), std::string::npos) << described;
   EXPECT_NE(described.find("gain_only_when_degenerate = true"), std::string::npos) << described;
   EXPECT_FALSE(ParseTrainCommand({"--run-dir", "x", "--gain-deadzone", "-1"}).ok());
+}
+
+// The optimiser steps of every batch, from updates.csv's last column.
+std::vector<int> MinibatchesPerBatch(const std::string& run_dir) {
+  std::ifstream in(run_dir + "/updates.csv");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.substr(line.rfind(',') + 1), "minibatches");
+  std::vector<int> steps;
+  while (std::getline(in, line)) steps.push_back(std::stoi(line.substr(line.rfind(',') + 1)));
+  return steps;
+}
+
+TEST(TrainSmokeTest, ATargetKlStopsABatchBeforeThePolicyMovesFurther) {
+  const std::string scenario = testing::WriteTinyScenario("kl");
+  TrainConfig config = TinyConfig(RunDir("kl-off"), scenario);
+  config.stages[0].episodes = 4;  // two batches of 40 transitions: one minibatch per epoch
+  ASSERT_TRUE(Train(config).ok());
+  EXPECT_EQ(MinibatchesPerBatch(config.run_dir), (std::vector<int>{5, 5}));  // every epoch
+  std::filesystem::remove_all(config.run_dir);
+  // The first minibatch is the old policy itself (KL 0); after its step any change passes
+  // 1.5 × 1e-12, so every batch stops after one step.
+  config.run_dir = RunDir("kl-on");
+  config.ppo.target_kl = 1e-12;
+  ASSERT_TRUE(Train(config).ok());
+  EXPECT_EQ(MinibatchesPerBatch(config.run_dir), (std::vector<int>{1, 1}));
+  std::filesystem::remove_all(config.run_dir);
+
+  auto parsed = ParseTrainCommand(
+      {"--run-dir", "x", "--target-kl", "0.02", "--beta-error", "1", "--error-scale", "2"});
+  ASSERT_TRUE(parsed.ok()) << parsed.error().message;
+  EXPECT_EQ(parsed->config.ppo.target_kl, 0.02);
+  const std::string described = DescribeTrainConfig(*parsed);
+  EXPECT_NE(described.find("target_kl = 0.02"), std::string::npos) << described;
+  EXPECT_NE(described.find("beta_error = 1"), std::string::npos) << described;
+  EXPECT_NE(described.find("error_scale_m = 2"), std::string::npos) << described;
+  EXPECT_FALSE(ParseTrainCommand({"--run-dir", "x", "--target-kl", "-1"}).ok());
+  EXPECT_FALSE(ParseTrainCommand({"--run-dir", "x", "--error-scale", "0"}).ok());
 }
 
 TEST(TrainSmokeTest, TheNormalisationIsAnOptionAndTheRunRemembersIt) {
