@@ -139,6 +139,7 @@ PpoStats PpoLearner::Update(const std::vector<EpisodeRecord>& episodes, double s
   std::mt19937_64 shuffle(shuffle_seed);
   int minibatches = 0;
   bool stop = false;
+  int kl_samples = 0;
   for (int epoch = 0; epoch < config_.epochs && !stop; ++epoch) {
     std::shuffle(order.begin(), order.end(), shuffle);
     for (std::int64_t start = 0; start < n; start += config_.minibatch) {
@@ -157,6 +158,8 @@ PpoStats PpoLearner::Update(const std::vector<EpisodeRecord>& episodes, double s
         torch::NoGradGuard no_grad;
         minibatch_kl = ((ratio - 1.0) - log_ratio).mean().item<double>();
       }
+      stats.approx_kl += minibatch_kl;  // also the one that stops the batch, so the log shows it
+      ++kl_samples;
       if (config_.target_kl > 0.0 && minibatch_kl > 1.5 * config_.target_kl) {
         stop = true;
         break;
@@ -177,7 +180,6 @@ PpoStats PpoLearner::Update(const std::vector<EpisodeRecord>& episodes, double s
       optimizer_->step();
       {
         torch::NoGradGuard no_grad;
-        stats.approx_kl += minibatch_kl;
         stats.clip_fraction +=
             ((ratio - 1.0).abs() > config_.clip).to(torch::kFloat).mean().item<double>();
         stats.policy_loss += policy_loss.item<double>();
@@ -187,10 +189,10 @@ PpoStats PpoLearner::Update(const std::vector<EpisodeRecord>& episodes, double s
     }
   }
   stats.minibatches = minibatches;
+  if (kl_samples > 0) stats.approx_kl /= kl_samples;
   if (minibatches > 0) {
     stats.policy_loss /= minibatches;
     stats.value_loss /= minibatches;
-    stats.approx_kl /= minibatches;
     stats.clip_fraction /= minibatches;
   }
   return stats;

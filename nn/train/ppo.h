@@ -42,7 +42,7 @@ struct PpoConfig {
 struct PpoStats {
   double policy_loss = 0.0;
   double value_loss = 0.0;
-  double approx_kl = 0.0;
+  double approx_kl = 0.0;  // mean over the minibatches examined, the one that stopped a batch too
   double clip_fraction = 0.0;
   double mean_advantage = 0.0;  // before normalisation
   double explained_variance = 0.0;
