@@ -10,7 +10,7 @@ if(NOT DOA_HAVE_TORCH)
   return()
 endif()
 doa_library(NAME doa_train
-  SOURCES rollout.cc ppo.cc trainer.cc export.cc train_options.cc
+  SOURCES rollout.cc ppo.cc trainer.cc export.cc train_options.cc separability_probe.cc
   PUBLIC_DEPS doa::train_env doa::torch_model
   DEPS fmt::fmt)
 doa_executable(NAME doa-train SOURCES doa_train_main.cc DEPS doa::train fmt::fmt)

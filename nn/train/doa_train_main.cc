@@ -4,6 +4,8 @@
 //   doa-train export --run-dir DIR --out DIR         the final policy → .doaw + parity check
 //   doa-train parity --weights FILE --states FILE    torch vs float vs fixed engine
 //   doa-train reward-check [--scenario A,B] [--a 0,0.5,0.9] [--episodes N] [--reward KIND]
+//   doa-train probe [--train-scenes A,B] [--test-scenes A,B] ...   can the network separate
+//                                                    the labels at all (a diagnostic fit)
 #include <fmt/format.h>
 #include <torch/torch.h>
 
@@ -18,6 +20,7 @@
 #include "common/comma_list.h"
 #include "nn/train/export.h"
 #include "nn/train/reward_check.h"
+#include "nn/train/separability_probe.h"
 #include "nn/train/train_options.h"
 #include "nn/train/trainer.h"
 
@@ -143,9 +146,25 @@ int RewardCheckCommand(int argc, char** argv) {
   using namespace doa::train;
   RewardCheckOptions o;
   o.scenarios = {"train-warehouse", "train-corridor-40m", "train-corridor-bend"};
-  o.environment.reward.kind = RewardKind::kPrivileged;
-  auto pairs = Pairs(Args(argc, argv),
-                     {"--scenario", "--a", "--episodes", "--steps", "--beam-step", "--seed"});
+  // Its own flags; every other one is a reward flag of `doa-train train` (parsed by that parser,
+  // so the check sees exactly the reward a training command would use).
+  const std::vector<std::string> own = {"--scenario", "--a",         "--episodes",
+                                        "--steps",    "--beam-step", "--seed"};
+  std::vector<std::string> own_args, reward_args = {"--run-dir", "-"};
+  const std::vector<std::string> args = Args(argc, argv);
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const bool is_own = std::find(own.begin(), own.end(), args[i]) != own.end();
+    std::vector<std::string>& into = is_own ? own_args : reward_args;
+    into.push_back(args[i]);
+    if (args[i] != "--gain-when-degenerate" && i + 1 < args.size()) into.push_back(args[++i]);
+  }
+  auto reward_command = ParseTrainCommand(reward_args);
+  if (!reward_command) return Fail("reward-check: " + reward_command.error().message);
+  o.environment.reward = reward_command->config.environment.reward;
+  bool reward_given = false;
+  for (const std::string& a : reward_args) reward_given = reward_given || a == "--reward";
+  if (!reward_given) o.environment.reward.kind = RewardKind::kPrivileged;
+  auto pairs = Pairs(own_args, own);
   if (!pairs) return Fail("reward-check: " + pairs.error().message);
   try {
     for (const auto& [flag, v] : *pairs) {
@@ -174,6 +193,88 @@ int RewardCheckCommand(int argc, char** argv) {
   return 0;
 }
 
+constexpr const char* kProbeUsage =
+    "usage: doa-train probe [options]   fit the network to the simulator's degeneracy labels\n"
+    "  (a diagnostic of the input, not a way to train the agent; nn/train/README.md)\n"
+    "  --train-scenes A,B     fitted (even episodes) and held out (odd episodes); default\n"
+    "                         train-warehouse,train-corridor-40m,train-corridor-bend,\n"
+    "                         train-corridor-smooth-45m\n"
+    "  --test-scenes A,B      never fitted (default eval-corridor-featureless-60m,eval-office)\n"
+    "  --a X,Y                constant actions the episodes are driven with (default 0.1,0.5,0.9)\n"
+    "  --episodes N           per scene and action (default 2, at least 2)\n"
+    "  --steps N              updates per episode (default 200)\n"
+    "  --normalization NAME   fixed-scale|cloud-scale|minor-axis-scale (default fixed-scale)\n"
+    "  --input-scale X        as doa-train train\n"
+    "  --epochs N --lr X      the fit (default 40, 0.001; Adam, minibatches of 200)\n"
+    "  --init MODEL.pt        start from a run's model (all layers fitted)\n"
+    "  --init-frozen MODEL.pt start from a run's model, backbone frozen (what stage 2 can move)\n"
+    "  --seed S --workers N   (default 1, 2)\n";
+
+int ProbeCommand(int argc, char** argv) {
+  using namespace doa::train;
+  ProbeOptions o;
+  o.environment.reward.kind = RewardKind::kPrivileged;
+  const std::vector<std::string> args = Args(argc, argv);
+  if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
+    std::fputs(kProbeUsage, stdout);
+    return 0;
+  }
+  auto pairs = Pairs(args, {"--train-scenes", "--test-scenes", "--a", "--episodes", "--steps",
+                            "--normalization", "--input-scale", "--epochs", "--lr", "--init",
+                            "--init-frozen", "--seed", "--workers"});
+  if (!pairs) return Fail("probe: " + pairs.error().message + "\n" + kProbeUsage);
+  bool input_scale_given = false;
+  try {
+    for (const auto& [flag, v] : *pairs) {
+      if (flag == "--train-scenes") {
+        o.train_scenes = doa::SplitCommaList(v);
+      } else if (flag == "--test-scenes") {
+        o.test_scenes = doa::SplitCommaList(v);
+      } else if (flag == "--a") {
+        o.actions.clear();
+        for (const std::string& s : doa::SplitCommaList(v)) o.actions.push_back(std::stod(s));
+      } else if (flag == "--episodes") {
+        o.episodes = std::stoi(v);
+      } else if (flag == "--steps") {
+        o.environment.episode_steps = std::stoi(v);
+      } else if (flag == "--normalization") {
+        auto id = doa::nn::ParseNormalizationName(v);
+        if (!id) return Fail("probe: --normalization: " + id.error().message);
+        o.environment.normalization.id = *id;
+      } else if (flag == "--input-scale") {
+        o.environment.normalization.scale_per_m = std::stof(v);
+        input_scale_given = true;
+      } else if (flag == "--epochs") {
+        o.epochs = std::stoi(v);
+      } else if (flag == "--lr") {
+        o.learning_rate = std::stod(v);
+      } else if (flag == "--init" || flag == "--init-frozen") {
+        o.init_model = v;
+        o.freeze_backbone = flag == "--init-frozen";
+      } else if (flag == "--seed") {
+        o.seed = std::stoull(v);
+      } else if (flag == "--workers") {
+        o.workers = std::stoi(v);
+      }
+    }
+  } catch (const std::exception&) {
+    return Fail("probe: a numeric option has a bad value");
+  }
+  if (!input_scale_given && o.environment.normalization.id != doa::nn::kFixedScaleNormalization) {
+    o.environment.normalization.scale_per_m = doa::nn::kDefaultCloudScaleMaxPerM;
+  }
+  for (double a : o.actions) {
+    if (!(a >= 0.0 && a <= 1.0)) return Fail("probe: --a values must be in [0, 1]");
+  }
+  if (Status s = doa::nn::ValidateNormalization(o.environment.normalization); !s.ok()) {
+    return Fail("probe: " + s.error().message);
+  }
+  auto result = RunSeparabilityProbe(o);
+  if (!result) return Fail(result.error().message);
+  std::fputs(FormatProbe(*result).c_str(), stdout);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -182,11 +283,15 @@ int main(int argc, char** argv) {
   if (command == "export") return ExportCommand(argc, argv);
   if (command == "parity") return ParityCommand(argc, argv);
   if (command == "reward-check") return RewardCheckCommand(argc, argv);
+  if (command == "probe") return ProbeCommand(argc, argv);
   std::fputs(
       "usage: doa-train train --run-dir DIR [options]     (doa-train train --help)\n"
       "       doa-train export --run-dir DIR --out DIR\n"
       "       doa-train parity --weights FILE.doaw --states FILE\n"
-      "       doa-train reward-check [--scenario A,B] [--a 0,0.5,0.9] [--episodes N] [--steps N]\n",
+      "       doa-train reward-check [--scenario A,B] [--a 0,0.5,0.9] [--episodes N] [--steps N]\n"
+      "                              [reward flags of doa-train train; default privileged]\n"
+      "       doa-train probe [--train-scenes A,B] [--test-scenes A,B] ...  (doa-train probe "
+      "--help)\n",
       stderr);
   return 2;
 }

@@ -38,7 +38,8 @@ Status ValidateRewardConfig(const RewardConfig& c) {
         positive("gain_scale_m", c.gain_scale_m),
         non_negative("gain_deadzone_m", c.gain_deadzone_m),
         non_negative("action_cost", c.action_cost), non_negative("beta_error", c.beta_error),
-        positive("error_scale_m", c.error_scale_m)}) {
+        positive("error_scale_m", c.error_scale_m), non_negative("beta_regret", c.beta_regret),
+        positive("regret_scale_m", c.regret_scale_m)}) {
     if (!s.ok()) return s;
   }
   return Status::Ok();
@@ -92,15 +93,20 @@ RewardTerms ComputeReward(const RewardConfig& config, const slam::UpdateRecord& 
 
   if (truth != nullptr && update.particles.size() == chosen.size()) {
     double matched_error = 0.0;
+    double motion_error = 0.0;
     double chosen_error = 0.0;
     for (std::size_t i = 0; i < chosen.size(); ++i) {
       matched_error += Distance(Compose(truth->world_from_odom, update.particles[i].matched_pose),
                                 truth->true_pose);
+      motion_error += Distance(Compose(truth->world_from_odom, update.particles[i].motion_pose),
+                               truth->true_pose);
       chosen_error += Distance(Compose(truth->world_from_odom, chosen[i]), truth->true_pose);
     }
     t.matched_error_m = matched_error / n;
     t.chosen_error_m = chosen_error / n;
+    t.motion_error_m = motion_error / n;
     t.error_gain_m = t.matched_error_m - t.chosen_error_m;
+    t.regret_m = t.chosen_error_m - std::min(t.motion_error_m, t.matched_error_m);
     if (config.kind == RewardKind::kPrivileged) {
       const bool credited = truth->degenerate || !config.gain_only_when_degenerate;
       const double credited_gain_m =
@@ -108,9 +114,15 @@ RewardTerms ComputeReward(const RewardConfig& config, const slam::UpdateRecord& 
       t.gain = config.beta_gain * (0.5 + 0.5 * std::tanh(credited_gain_m / config.gain_scale_m));
       t.action = -config.action_cost * std::clamp(a, 0.0, 1.0);
       t.error = config.beta_error * std::exp(-t.chosen_error_m / config.error_scale_m);
+      // The same label gate as the gain: off the labelled-degenerate updates the regret is 0
+      // and only the action cost acts (a mix of p_u and p_z is often better than either end in
+      // a feature-rich scene, so the ungated regret asks for a ≈ 0.5 there; README "Tried in
+      // session 18").
+      t.regret =
+          credited ? -config.beta_regret * std::tanh(t.regret_m / config.regret_scale_m) : 0.0;
     }
   }
-  t.total = t.covariance + t.score + t.neff + t.smoothness + t.gain + t.action + t.error;
+  t.total = t.covariance + t.score + t.neff + t.smoothness + t.gain + t.action + t.error + t.regret;
   return t;
 }
 

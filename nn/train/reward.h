@@ -41,6 +41,18 @@
 //             what a ≈ 1 buys is which particles survive the later resamplings, which only the
 //             error itself sees (nn/train/README.md "Tried in session 17"). Its credit spans
 //             many updates, so it is meant to be used with GAE (--gae-lambda).
+//   regret    −β_regret·tanh(ρ / regret_scale_m), ρ = e_chosen − min(e_u, e_z) (0 by default),
+//             e_u = mean_i |p_u,i − x_true|, e_z = mean_i |p_z,i − x_true|: how much worse the
+//             kept cloud is than the better of the two clouds this update offered. p_u is what
+//             a = 1 would have kept and p_z what a = 0 keeps, so both ends are counterfactuals
+//             at no cost. Why, beside the gain: the gain Δ ≈ a·d is linear in a with a
+//             state-dependent slope d, so near a = 1 it varies with d whatever the action did,
+//             and a 0.9 and a 0.99 differ by 0.09·d in a term of size d. The regret ≈ (1 − a)·d
+//             in a stagnating corridor and ≈ a·d' where the matcher is right: it goes to 0 at the
+//             better end, so a small scale resolves 0.9 from 0.99 (5 mm against 0.5 mm per update)
+//             without saturating there, and it needs no label (nn/train/README.md "Tried in
+//             session 18"). Negative ρ (a mix better than both ends) earns a bonus. Gated by
+//             the labels like the gain when gain_only_when_degenerate is set (0 elsewhere).
 // The policy's input stays the particle clouds; only the reward sees the ground truth.
 #pragma once
 
@@ -74,10 +86,13 @@ struct RewardConfig {
   double beta_gain = 1.0;
   double gain_scale_m = 0.01;
   double gain_deadzone_m = 0.0;  // |Δ| below this earns no gain; larger Δ is shrunk by it
-  bool gain_only_when_degenerate = false;  // the gain is neutral on updates labelled not degenerate
+  // The gain is neutral (and the regret 0) on updates labelled not degenerate.
+  bool gain_only_when_degenerate = false;
   double action_cost = 0.05;
-  double beta_error = 0.0;     // weight of the absolute-error term (0: off, the shipped reward)
-  double error_scale_m = 1.0;  // e at which the error term has fallen to 1/e
+  double beta_error = 0.0;       // weight of the absolute-error term (0: off, the shipped reward)
+  double error_scale_m = 1.0;    // e at which the error term has fallen to 1/e
+  double beta_regret = 0.0;      // weight of the regret term (0: off, the shipped reward)
+  double regret_scale_m = 0.01;  // tanh scale of the regret ρ
 };
 
 // Checks ranges; the error names the field.
@@ -92,6 +107,7 @@ struct RewardTerms {
   double gain = 0.0;        // β_gain·(0.5 + 0.5·tanh(Δ/scale)), privileged only
   double action = 0.0;      // −action_cost·a, privileged only
   double error = 0.0;       // β_error·exp(−e/error_scale_m), privileged only
+  double regret = 0.0;      // −β_regret·tanh(ρ/regret_scale_m), privileged only
   double total = 0.0;
   // Raw values.
   double variance_m2 = 0.0;      // σx² + σy² of the chosen poses, m²
@@ -99,6 +115,8 @@ struct RewardTerms {
                                  // dead zone)
   double chosen_error_m = 0.0;   // mean_i |p_chosen,i − x_true|, m
   double matched_error_m = 0.0;  // mean_i |p_z,i − x_true|, m
+  double motion_error_m = 0.0;   // mean_i |p_u,i − x_true|, m
+  double regret_m = 0.0;         // ρ above, m (computed whenever the truth is given)
 };
 
 // The ground truth of one update, for the privileged terms and the logs.

@@ -38,6 +38,9 @@ Result<std::vector<RewardCheckRow>> RunRewardCheck(const RewardCheckOptions& opt
           row.smoothness += r.smoothness;
           row.gain += r.gain;
           row.action += r.action;
+          row.error += r.error;
+          row.regret += r.regret;
+          row.regret_mm += 1e3 * r.regret_m;
           row.error_gain_mm += 1e3 * r.error_gain_m;
           row.fused_fraction += step.fused_chosen / static_cast<double>(nn::kParticles);
           row.degenerate_fraction += step.degenerate ? 1.0 : 0.0;
@@ -46,9 +49,9 @@ Result<std::vector<RewardCheckRow>> RunRewardCheck(const RewardCheckOptions& opt
         row.final_error_m += step.reward.chosen_error_m / options.episodes;
       }
       const double n = std::max(1, row.steps);
-      for (double* v :
-           {&row.total, &row.covariance, &row.score, &row.neff, &row.smoothness, &row.gain,
-            &row.action, &row.error_gain_mm, &row.fused_fraction, &row.degenerate_fraction}) {
+      for (double* v : {&row.total, &row.covariance, &row.score, &row.neff, &row.smoothness,
+                        &row.gain, &row.action, &row.error, &row.regret, &row.regret_mm,
+                        &row.error_gain_mm, &row.fused_fraction, &row.degenerate_fraction}) {
         *v /= n;
       }
       row.ms_per_step = static_cast<double>(MonotonicNowNs() - t0) * 1e-6 / n;
@@ -60,16 +63,16 @@ Result<std::vector<RewardCheckRow>> RunRewardCheck(const RewardCheckOptions& opt
 
 std::string FormatRewardCheck(const std::vector<RewardCheckRow>& rows) {
   std::string out =
-      "| scenario | a | steps | total | cov | score | neff | smooth | gain | action | "
-      "Δerr mm/step | final err m | fused | degenerate | ms/step |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "| scenario | a | steps | total | cov | score | neff | smooth | gain | action | error | "
+      "regret | Δerr mm/step | ρ mm/step | final err m | fused | degenerate | ms/step |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const RewardCheckRow& r : rows) {
     out += fmt::format(
         "| {} | {:.2f} | {} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | "
-        "{:+.3f} | {:.3f} | {:.2f} | {:.2f} | {:.1f} |\n",
+        "{:.4f} | {:.4f} | {:+.3f} | {:+.3f} | {:.3f} | {:.2f} | {:.2f} | {:.1f} |\n",
         r.scenario, r.a, r.steps, r.total, r.covariance, r.score, r.neff, r.smoothness, r.gain,
-        r.action, r.error_gain_mm, r.final_error_m, r.fused_fraction, r.degenerate_fraction,
-        r.ms_per_step);
+        r.action, r.error, r.regret, r.error_gain_mm, r.regret_mm, r.final_error_m,
+        r.fused_fraction, r.degenerate_fraction, r.ms_per_step);
   }
   return out;
 }

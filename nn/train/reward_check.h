@@ -25,8 +25,9 @@ struct RewardCheckRow {
   double a = 0.0;
   int steps = 0;
   double total = 0.0, covariance = 0.0, score = 0.0, neff = 0.0, smoothness = 0.0, gain = 0.0,
-         action = 0.0;
+         action = 0.0, error = 0.0, regret = 0.0;
   double error_gain_mm = 0.0;   // mean Δ per step
+  double regret_mm = 0.0;       // mean ρ per step (the regret term's argument)
   double final_error_m = 0.0;   // mean over episodes of the last step's chosen-cloud error
   double fused_fraction = 0.0;  // particles that took p_c
   double degenerate_fraction = 0.0;

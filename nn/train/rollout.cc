@@ -90,6 +90,8 @@ struct RolloutPool::Worker {
       s.gain += step.reward.gain;
       s.action += step.reward.action;
       s.error += step.reward.error;
+      s.regret += step.reward.regret;
+      s.regret_m += step.reward.regret_m;
       s.total += step.reward.total;
       s.error_gain_m += step.reward.error_gain_m;
       out->final_error_m = step.reward.chosen_error_m;

@@ -33,11 +33,14 @@ std::string TrainUsage() {
   --gain-scale M           privileged: tanh scale of the error gain, m (default 0.01)
   --gain-deadzone M        privileged: error gains below M earn nothing, larger ones are
                            shrunk by M (default 0)
-  --gain-when-degenerate   privileged: the gain counts only on updates the simulator labels
-                           degenerate (neutral elsewhere; default: on every update)
+  --gain-when-degenerate   privileged: the gain (and the regret) count only on updates the
+                           simulator labels degenerate (neutral elsewhere; default: every update)
   --beta-error X           privileged: weight of exp(-e / error-scale), e the cloud's absolute
                            ground-truth error (default 0: off; meant with --gae-lambda)
   --error-scale M          privileged: error at which that term falls to 1/e, m (default 1)
+  --beta-regret X          privileged: weight of -tanh(rho / regret-scale), rho the kept cloud's
+                           error minus the better of p_u's and p_z's (default 0: off)
+  --regret-scale M         privileged: tanh scale of that regret, m (default 0.01)
   --sigma-unit M           length unit of sigma_x^2 + sigma_y^2 in eq. (15) (default 0.1)
   --lr X --gamma X --clip X --epochs N --minibatch N --gae-lambda X   PPO (0.002 0.98 0.2 5 200 0)
   --target-kl X            stop a batch's epochs once a minibatch's approximate KL passes
@@ -152,6 +155,10 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
       s = ParseNumber(flag, v, t.environment.reward.beta_error);
     else if (flag == "--error-scale")
       s = ParseNumber(flag, v, t.environment.reward.error_scale_m);
+    else if (flag == "--beta-regret")
+      s = ParseNumber(flag, v, t.environment.reward.beta_regret);
+    else if (flag == "--regret-scale")
+      s = ParseNumber(flag, v, t.environment.reward.regret_scale_m);
     else if (flag == "--sigma-unit")
       s = ParseNumber(flag, v, t.environment.reward.sigma_unit_m);
     else if (flag == "--lr")
@@ -286,7 +293,8 @@ std::string DescribeTrainConfig(const TrainCommand& c) {
       "ablation = \"{}\"\nseed = {}\nworkers = {}\nepisodes_per_iteration = {}\n"
       "episode_steps = {}\nreward = \"{}\"\nbeta = [{}, {}, {}, {}]\nsigma_unit_m = {}\n"
       "beta_gain = {}\ngain_scale_m = {}\ngain_deadzone_m = {}\ngain_only_when_degenerate = {}\n"
-      "action_cost = {}\nbeta_error = {}\nerror_scale_m = {}\n"
+      "action_cost = {}\nbeta_error = {}\nerror_scale_m = {}\nbeta_regret = {}\n"
+      "regret_scale_m = {}\n"
       "learning_rate = {}\ngamma = {}\nclip = {}\nepochs = {}\nminibatch = {}\n"
       "gae_lambda = {}\ntarget_kl = {}\n"
       "critic = \"{}\"\nsigma_start = {}\nsigma_end = {}\nbeam_step = {}\n"
@@ -294,8 +302,9 @@ std::string DescribeTrainConfig(const TrainCommand& c) {
       c.ablation, t.seed, t.workers, t.episodes_per_iteration, t.environment.episode_steps,
       RewardKindName(r.kind), r.beta_covariance, r.beta_score, r.beta_neff, r.beta_smoothness,
       r.sigma_unit_m, r.beta_gain, r.gain_scale_m, r.gain_deadzone_m, r.gain_only_when_degenerate,
-      r.action_cost, r.beta_error, r.error_scale_m, t.ppo.learning_rate, t.ppo.gamma, t.ppo.clip,
-      t.ppo.epochs, t.ppo.minibatch, t.ppo.gae_lambda, t.ppo.target_kl,
+      r.action_cost, r.beta_error, r.error_scale_m, r.beta_regret, r.regret_scale_m,
+      t.ppo.learning_rate, t.ppo.gamma, t.ppo.clip, t.ppo.epochs, t.ppo.minibatch, t.ppo.gae_lambda,
+      t.ppo.target_kl,
       !t.ppo.use_critic ? "none" : (t.separate_critic ? "separate" : "shared backbone"),
       t.exploration.sigma_start, t.exploration.sigma_end, t.environment.filter.beam_step,
       t.environment.filter.register_beam_step,

@@ -152,7 +152,7 @@ void AppendLine(const std::string& path, const std::string& header, const std::s
 constexpr const char* kEpisodeHeader =
     "episode,stage,scenario,start_m,sim_seed,steps,return,mean_reward,covariance,score,neff,"
     "smoothness,gain,action,error_gain_mm,final_error_m,mean_a,degenerate_fraction,"
-    "detection_ratio,sigma,wall_s,error_term";
+    "detection_ratio,sigma,wall_s,error_term,regret_term,regret_mm";
 constexpr const char* kUpdateHeader =
     "iteration,stage,episodes_done,transitions,policy_loss,value_loss,approx_kl,clip_fraction,"
     "explained_variance,mean_advantage,sigma,wall_s,minibatches";
@@ -162,12 +162,13 @@ std::string EpisodeLine(const EpisodeRecord& r, int stage) {
   const RewardTerms& s = r.reward_sum;
   return fmt::format(
       "{},{},{},{:.3f},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.4f},"
-      "{:.4f},{:.4f},{:.3f},{:.4f},{:.4f},{:.2f},{:.5f}",
+      "{:.4f},{:.4f},{:.3f},{:.4f},{:.4f},{:.2f},{:.5f},{:.5f},{:.4f}",
       r.task.index, stage, r.task.scenario, r.task.spec.start_m, r.task.spec.sim_seed,
       r.transitions.size(), s.total, s.total / steps, s.covariance / steps, s.score / steps,
       s.neff / steps, s.smoothness / steps, s.gain / steps, s.action / steps,
       1e3 * s.error_gain_m / steps, r.final_error_m, r.MeanA(), r.DegenerateFraction(),
-      r.DetectionRatio(), r.task.sigma, r.wall_s, s.error / steps);
+      r.DetectionRatio(), r.task.sigma, r.wall_s, s.error / steps, s.regret / steps,
+      1e3 * s.regret_m / steps);
 }
 
 std::string FormatDuration(double s) {

@@ -142,6 +142,51 @@ TEST(RewardTest, ErrorTermRewardsALowAbsoluteErrorOnlyWhenWeighted) {
   EXPECT_NE(ValidateRewardConfig(config).error().message.find("error_scale_m"), std::string::npos);
 }
 
+TEST(RewardTest, RegretComparesTheKeptCloudWithTheBetterOfMotionAndMatch) {
+  // Truth at x = 1: p_z 0.1 m off (a stagnated match), p_u 0.02 m off, the kept pose 0.05 m off.
+  Fixture f({1.1, 0.0, 0.0}, {1.05, 0.0, 0.0}, 80.0, 100, 30.0);
+  for (auto& r : f.records) r.motion_pose = {1.02, 0.0, 0.0};
+  f.update.particles = f.records;
+  GroundTruth truth;
+  truth.true_pose = {1.0, 0.0, 0.0};
+  RewardConfig config;
+  config.kind = RewardKind::kPrivileged;
+  const RewardTerms off = ComputeReward(config, f.update, f.outcome, 0.6, 0.6, &truth);
+  EXPECT_DOUBLE_EQ(off.regret, 0.0);  // β_regret = 0 by default: the shipped reward is unchanged
+  EXPECT_NEAR(off.motion_error_m, 0.02, 1e-12);
+  EXPECT_NEAR(off.regret_m, 0.05 - 0.02, 1e-12);  // logged even when off
+  config.beta_regret = 2.0;
+  config.regret_scale_m = 0.01;
+  const RewardTerms on = ComputeReward(config, f.update, f.outcome, 0.6, 0.6, &truth);
+  EXPECT_NEAR(on.regret, -2.0 * std::tanh(0.03 / 0.01), 1e-12);
+  EXPECT_NEAR(on.total, off.total + on.regret, 1e-12);
+  // Keeping p_u (what a = 1 keeps here) has no regret; where the match is the better end,
+  // keeping p_z has none either.
+  Fixture at_motion({1.1, 0.0, 0.0}, {1.02, 0.0, 0.0}, 80.0, 100, 30.0);
+  for (auto& r : at_motion.records) r.motion_pose = {1.02, 0.0, 0.0};
+  at_motion.update.particles = at_motion.records;
+  EXPECT_NEAR(ComputeReward(config, at_motion.update, at_motion.outcome, 1.0, 1.0, &truth).regret,
+              0.0, 1e-12);
+  Fixture at_match({1.01, 0.0, 0.0}, {1.01, 0.0, 0.0}, 80.0, 100, 30.0);
+  for (auto& r : at_match.records) r.motion_pose = {1.04, 0.0, 0.0};
+  at_match.update.particles = at_match.records;
+  EXPECT_NEAR(ComputeReward(config, at_match.update, at_match.outcome, 0.0, 0.0, &truth).regret,
+              0.0, 1e-12);
+  // Under the label gate it counts on degenerate updates only.
+  config.gain_only_when_degenerate = true;
+  truth.degenerate = false;
+  EXPECT_DOUBLE_EQ(ComputeReward(config, f.update, f.outcome, 0.6, 0.6, &truth).regret, 0.0);
+  truth.degenerate = true;
+  EXPECT_NEAR(ComputeReward(config, f.update, f.outcome, 0.6, 0.6, &truth).regret, on.regret,
+              1e-12);
+  config.gain_only_when_degenerate = false;
+  config.kind = RewardKind::kPaper;
+  EXPECT_DOUBLE_EQ(ComputeReward(config, f.update, f.outcome, 0.6, 0.6, &truth).regret, 0.0);
+  config.kind = RewardKind::kPrivileged;
+  config.regret_scale_m = 0.0;
+  EXPECT_NE(ValidateRewardConfig(config).error().message.find("regret_scale_m"), std::string::npos);
+}
+
 TEST(RewardTest, WorldFromOdomIsAppliedBeforeComparingWithTheTruth) {
   Fixture f({1.0, 0.0, 0.0}, {1.0, 0.0, 0.0}, 80.0, 100, 30.0);
   GroundTruth truth;

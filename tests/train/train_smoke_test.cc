@@ -13,6 +13,7 @@
 #include "nn/torch_model/doa_torch_model.h"
 #include "nn/train/export.h"
 #include "nn/train/rollout.h"
+#include "nn/train/separability_probe.h"
 #include "nn/train/train_options.h"
 #include "nn/train/trainer.h"
 #include "tests/train/tiny_scenario.h"
@@ -253,6 +254,12 @@ TEST(TrainSmokeTest, ATargetKlStopsABatchBeforeThePolicyMovesFurther) {
   EXPECT_NE(described.find("error_scale_m = 2"), std::string::npos) << described;
   EXPECT_FALSE(ParseTrainCommand({"--run-dir", "x", "--target-kl", "-1"}).ok());
   EXPECT_FALSE(ParseTrainCommand({"--run-dir", "x", "--error-scale", "0"}).ok());
+  auto regret =
+      ParseTrainCommand({"--run-dir", "x", "--beta-regret", "1.5", "--regret-scale", "0.02"});
+  ASSERT_TRUE(regret.ok()) << regret.error().message;
+  EXPECT_EQ(regret->config.environment.reward.beta_regret, 1.5);
+  EXPECT_NE(DescribeTrainConfig(*regret).find("regret_scale_m = 0.02"), std::string::npos);
+  EXPECT_FALSE(ParseTrainCommand({"--run-dir", "x", "--regret-scale", "0"}).ok());
 }
 
 TEST(TrainSmokeTest, TheNormalisationIsAnOptionAndTheRunRemembersIt) {
@@ -288,6 +295,37 @@ TEST(TrainSmokeTest, TheNormalisationIsAnOptionAndTheRunRemembersIt) {
   auto broken = NormalizationFromRunConfig("normalization = \"unit\"\n");
   ASSERT_FALSE(broken.ok());
   EXPECT_NE(broken.error().message.find("config.toml"), std::string::npos);
+}
+
+// The separability probe fits the network to the labels of a room and a corridor: the fitted
+// episodes must be told apart (the two scenes differ in every update), the held-out ones are
+// scored, and labels of one class only are an error, not a meaningless fit.
+TEST(TrainSmokeTest, TheProbeFitsTheLabelsOfARoomAndACorridor) {
+  ProbeOptions options;
+  options.train_scenes = {testing::WriteTinyScenario("probe"), testing::WriteTinyCorridor("probe")};
+  options.test_scenes = {};
+  options.actions = {0.5};
+  options.episodes = 2;
+  options.environment.filter = FilterSettings{1, 1};
+  options.environment.episode_steps = 12;
+  options.epochs = 60;
+  options.workers = 2;
+  options.quiet = true;
+  auto result = RunSeparabilityProbe(options);
+  ASSERT_TRUE(result.ok()) << result.error().message;
+  ASSERT_EQ(result->rows.size(), 4U);  // 2 scenes × (fit, held-out)
+  EXPECT_LT(result->last_epoch_loss, result->first_epoch_loss);
+  for (const ProbeRow& row : result->rows) {
+    EXPECT_GT(row.states, 0) << row.scene;
+    if (row.split == "fit") {
+      EXPECT_GE(row.detection_ratio, 0.9) << row.scene;
+    }
+  }
+  EXPECT_NE(FormatProbe(*result).find("held-out"), std::string::npos);
+  options.train_scenes = {testing::WriteTinyScenario("probe-one-class")};
+  auto one_class = RunSeparabilityProbe(options);
+  ASSERT_FALSE(one_class.ok());
+  EXPECT_NE(one_class.error().message.find("one class"), std::string::npos);
 }
 
 }  // namespace
