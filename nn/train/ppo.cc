@@ -169,6 +169,9 @@ PpoStats PpoLearner::Update(const std::vector<EpisodeRecord>& episodes, double s
           ratio * adv, torch::clamp(ratio, 1.0 - config_.clip, 1.0 + config_.clip) * adv);
       const torch::Tensor policy_loss = -surrogate.mean();
       torch::Tensor loss = policy_loss;
+      if (config_.logit_bound > 0.0) {
+        loss = loss + torch::relu(out.logit.abs() - config_.logit_bound).pow(2).mean();
+      }
       torch::Tensor value_loss = torch::zeros({});
       if (config_.use_critic) {
         value_loss = (Values(mb_tokens, out) - target_t.index_select(0, index)).pow(2).mean();

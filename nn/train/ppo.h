@@ -34,6 +34,13 @@ struct PpoConfig {
   // exploration σ; late in a stage the median KL per batch reached 0.1–0.5 (nn/train/README.md
   // "Tried in session 17").
   double target_kl = 0.0;
+  // > 0: the loss gains mean(relu(|μ| − logit_bound)²), a soft wall on the policy's mean logit
+  // (|μ| ≤ 4.6 is a ∈ [0.01, 0.99]). 0: off (the shipped weights). Why: Adam's steps do not
+  // shrink with the gradient, so once a scene's a is near 0 the logit keeps walking away
+  // (μ ≈ −7 within 50 episodes in session 18's RGG run), where the sigmoid's slope a(1 − a) and
+  // σ's exploration no longer reach any a that earns more; a scene that shares those features
+  // (the frozen backbone) is then stuck at a ≈ 0 (nn/train/README.md "Tried in session 18").
+  double logit_bound = 0.0;
   bool use_critic = true;
   // The critic head predicts V·(1 − γ): returns of ~1/(1 − γ) rewards stay O(1) for the head.
   bool scale_values = true;

@@ -45,6 +45,8 @@ std::string TrainUsage() {
   --lr X --gamma X --clip X --epochs N --minibatch N --gae-lambda X   PPO (0.002 0.98 0.2 5 200 0)
   --target-kl X            stop a batch's epochs once a minibatch's approximate KL passes
                            1.5 X (default 0: off, every epoch runs)
+  --logit-bound X          soft wall: the loss gains mean(relu(|mu| - X)^2) on the policy's
+                           mean logit (default 0: off; 4.6 is a in [0.01, 0.99])
   --sigma-start X --sigma-end X   exploration sigma on the logit per stage (default 1.0 0.2)
   --beam-step K            matcher and map beam decimation (default 8)
   --normalization fixed-scale|cloud-scale|minor-axis-scale   network input normalisation
@@ -175,6 +177,8 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
       s = ParseNumber(flag, v, t.ppo.gae_lambda);
     else if (flag == "--target-kl")
       s = ParseNumber(flag, v, t.ppo.target_kl);
+    else if (flag == "--logit-bound")
+      s = ParseNumber(flag, v, t.ppo.logit_bound);
     else if (flag == "--sigma-start")
       s = ParseNumber(flag, v, t.exploration.sigma_start);
     else if (flag == "--sigma-end")
@@ -214,6 +218,7 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
     return Error{"--gae-lambda must be in [0, 1]"};
   if (!(t.ppo.learning_rate > 0.0)) return Error{"--lr must be > 0"};
   if (!(t.ppo.target_kl >= 0.0)) return Error{"--target-kl must be >= 0"};
+  if (!(t.ppo.logit_bound >= 0.0)) return Error{"--logit-bound must be >= 0"};
   if (!(t.ppo.clip > 0.0)) return Error{"--clip must be > 0"};
   if (!(t.exploration.sigma_start > 0.0 && t.exploration.sigma_end > 0.0)) {
     return Error{"--sigma-start and --sigma-end must be > 0"};
@@ -296,7 +301,7 @@ std::string DescribeTrainConfig(const TrainCommand& c) {
       "action_cost = {}\nbeta_error = {}\nerror_scale_m = {}\nbeta_regret = {}\n"
       "regret_scale_m = {}\n"
       "learning_rate = {}\ngamma = {}\nclip = {}\nepochs = {}\nminibatch = {}\n"
-      "gae_lambda = {}\ntarget_kl = {}\n"
+      "gae_lambda = {}\ntarget_kl = {}\nlogit_bound = {}\n"
       "critic = \"{}\"\nsigma_start = {}\nsigma_end = {}\nbeam_step = {}\n"
       "register_beam_step = {}\nnormalization = \"{}\"\ninput_scale_per_m = {}\n",
       c.ablation, t.seed, t.workers, t.episodes_per_iteration, t.environment.episode_steps,
@@ -304,7 +309,7 @@ std::string DescribeTrainConfig(const TrainCommand& c) {
       r.sigma_unit_m, r.beta_gain, r.gain_scale_m, r.gain_deadzone_m, r.gain_only_when_degenerate,
       r.action_cost, r.beta_error, r.error_scale_m, r.beta_regret, r.regret_scale_m,
       t.ppo.learning_rate, t.ppo.gamma, t.ppo.clip, t.ppo.epochs, t.ppo.minibatch, t.ppo.gae_lambda,
-      t.ppo.target_kl,
+      t.ppo.target_kl, t.ppo.logit_bound,
       !t.ppo.use_critic ? "none" : (t.separate_critic ? "separate" : "shared backbone"),
       t.exploration.sigma_start, t.exploration.sigma_end, t.environment.filter.beam_step,
       t.environment.filter.register_beam_step,

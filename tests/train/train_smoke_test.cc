@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -12,6 +13,7 @@
 
 #include "nn/torch_model/doa_torch_model.h"
 #include "nn/train/export.h"
+#include "nn/train/ppo.h"
 #include "nn/train/rollout.h"
 #include "nn/train/separability_probe.h"
 #include "nn/train/train_options.h"
@@ -260,6 +262,11 @@ TEST(TrainSmokeTest, ATargetKlStopsABatchBeforeThePolicyMovesFurther) {
   EXPECT_EQ(regret->config.environment.reward.beta_regret, 1.5);
   EXPECT_NE(DescribeTrainConfig(*regret).find("regret_scale_m = 0.02"), std::string::npos);
   EXPECT_FALSE(ParseTrainCommand({"--run-dir", "x", "--regret-scale", "0"}).ok());
+  auto bound = ParseTrainCommand({"--run-dir", "x", "--logit-bound", "4.6"});
+  ASSERT_TRUE(bound.ok()) << bound.error().message;
+  EXPECT_EQ(bound->config.ppo.logit_bound, 4.6);
+  EXPECT_NE(DescribeTrainConfig(*bound).find("logit_bound = 4.6"), std::string::npos);
+  EXPECT_FALSE(ParseTrainCommand({"--run-dir", "x", "--logit-bound", "-1"}).ok());
 }
 
 TEST(TrainSmokeTest, TheNormalisationIsAnOptionAndTheRunRemembersIt) {
@@ -326,6 +333,44 @@ TEST(TrainSmokeTest, TheProbeFitsTheLabelsOfARoomAndACorridor) {
   auto one_class = RunSeparabilityProbe(options);
   ASSERT_FALSE(one_class.ok());
   EXPECT_NE(one_class.error().message.find("one class"), std::string::npos);
+}
+
+// The logit wall: a policy whose mean logit sits far beyond the bound (a ≈ 0 everywhere) is
+// pulled back toward it by one batch, while without the wall an uninformative batch (every
+// reward 0) leaves it near where it was.
+TEST(TrainSmokeTest, TheLogitBoundPullsASaturatedPolicyBack) {
+  auto logit_after_update = [](double bound) {
+    torch::manual_seed(7);
+    nn::DoaNet net;
+    {
+      torch::NoGradGuard no_grad;
+      net->pol2->bias.fill_(-20.0);
+    }
+    EpisodeRecord episode;
+    for (int i = 0; i < 40; ++i) {
+      Transition t;
+      t.observation.current.values.fill(0.01F * static_cast<float>(i));
+      t.observation.previous = t.observation.current;
+      t.u = -20.0F;
+      t.mu = -20.0F;
+      episode.transitions.push_back(t);
+    }
+    PpoConfig config;
+    config.logit_bound = bound;
+    config.minibatch = 20;
+    PpoLearner learner(net, nn::DoaNet{nullptr}, config, net->parameters());
+    const double before =
+        net->forward(StackObservations({&episode.transitions[0].observation})).logit.item<double>();
+    learner.Update({episode}, 0.5, 1);
+    torch::NoGradGuard no_grad;
+    const double after =
+        net->forward(StackObservations({&episode.transitions[0].observation})).logit.item<double>();
+    return after - before;
+  };
+  const double with_wall = logit_after_update(4.6);
+  const double without_wall = logit_after_update(0.0);
+  EXPECT_GT(with_wall, 0.05);  // 20 Adam steps of lr 0.002 on every layer toward the wall
+  EXPECT_GT(with_wall, 5.0 * std::abs(without_wall));
 }
 
 }  // namespace
