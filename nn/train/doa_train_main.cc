@@ -52,6 +52,13 @@ Result<std::vector<std::pair<std::string, std::string>>> Pairs(
   return out;
 }
 
+// "0,0.5,0.9" → numbers; std::stod's exception reaches the caller's bad-value message.
+std::vector<double> NumberList(const std::string& text) {
+  std::vector<double> out;
+  for (const std::string& s : doa::SplitCommaList(text)) out.push_back(std::stod(s));
+  return out;
+}
+
 Result<std::string> ReadText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return doa::Error{path + ": cannot open (was the run written by doa-train train?)"};
@@ -171,8 +178,7 @@ int RewardCheckCommand(int argc, char** argv) {
       if (flag == "--scenario") {
         o.scenarios = doa::SplitCommaList(v);
       } else if (flag == "--a") {
-        o.actions.clear();
-        for (const std::string& s : doa::SplitCommaList(v)) o.actions.push_back(std::stod(s));
+        o.actions = NumberList(v);
       } else if (flag == "--episodes") {
         o.episodes = std::stoi(v);
       } else if (flag == "--steps") {
@@ -231,8 +237,7 @@ int ProbeCommand(int argc, char** argv) {
       } else if (flag == "--test-scenes") {
         o.test_scenes = doa::SplitCommaList(v);
       } else if (flag == "--a") {
-        o.actions.clear();
-        for (const std::string& s : doa::SplitCommaList(v)) o.actions.push_back(std::stod(s));
+        o.actions = NumberList(v);
       } else if (flag == "--episodes") {
         o.episodes = std::stoi(v);
       } else if (flag == "--steps") {

@@ -30,6 +30,11 @@ struct Fixture {
     outcome.mean_score = mean_score;
     outcome.neff = neff;
   }
+  // p_u of every particle (default: the origin).
+  void SetMotionPose(const Pose2D& motion) {
+    for (auto& r : records) r.motion_pose = motion;
+    update.particles = records;
+  }
 };
 
 TEST(RewardTest, PaperTermsAreNormalisedAndWeightedAsEquation15) {
@@ -145,8 +150,7 @@ TEST(RewardTest, ErrorTermRewardsALowAbsoluteErrorOnlyWhenWeighted) {
 TEST(RewardTest, RegretComparesTheKeptCloudWithTheBetterOfMotionAndMatch) {
   // Truth at x = 1: p_z 0.1 m off (a stagnated match), p_u 0.02 m off, the kept pose 0.05 m off.
   Fixture f({1.1, 0.0, 0.0}, {1.05, 0.0, 0.0}, 80.0, 100, 30.0);
-  for (auto& r : f.records) r.motion_pose = {1.02, 0.0, 0.0};
-  f.update.particles = f.records;
+  f.SetMotionPose({1.02, 0.0, 0.0});
   GroundTruth truth;
   truth.true_pose = {1.0, 0.0, 0.0};
   RewardConfig config;
@@ -163,13 +167,11 @@ TEST(RewardTest, RegretComparesTheKeptCloudWithTheBetterOfMotionAndMatch) {
   // Keeping p_u (what a = 1 keeps here) has no regret; where the match is the better end,
   // keeping p_z has none either.
   Fixture at_motion({1.1, 0.0, 0.0}, {1.02, 0.0, 0.0}, 80.0, 100, 30.0);
-  for (auto& r : at_motion.records) r.motion_pose = {1.02, 0.0, 0.0};
-  at_motion.update.particles = at_motion.records;
+  at_motion.SetMotionPose({1.02, 0.0, 0.0});
   EXPECT_NEAR(ComputeReward(config, at_motion.update, at_motion.outcome, 1.0, 1.0, &truth).regret,
               0.0, 1e-12);
   Fixture at_match({1.01, 0.0, 0.0}, {1.01, 0.0, 0.0}, 80.0, 100, 30.0);
-  for (auto& r : at_match.records) r.motion_pose = {1.04, 0.0, 0.0};
-  at_match.update.particles = at_match.records;
+  at_match.SetMotionPose({1.04, 0.0, 0.0});
   EXPECT_NEAR(ComputeReward(config, at_match.update, at_match.outcome, 0.0, 0.0, &truth).regret,
               0.0, 1e-12);
   // Under the label gate it counts on degenerate updates only.

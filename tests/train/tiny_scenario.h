@@ -11,51 +11,48 @@
 
 namespace doa::train::testing {
 
-inline std::string WriteTinyScenario(const std::string& tag) {
+// Writes STEM.world and STEM.toml into a fresh folder for the test TAG: the given world, the
+// scenario's name/description/seed lines and its route, and the lidar (150 points per revolution)
+// and evaluation hint every tiny scene shares.
+inline std::string WriteTinyScene(const std::string& tag, const std::string& stem,
+                                  const std::string& world_text, const std::string& identity_toml,
+                                  const std::string& waypoints) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() /
                                     ("doa-train-test-" + tag + "-" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
-  std::ofstream(dir / "tiny.world") << "# tiny test room\n"
-                                       "polygon 0 0 8 0 8 5 0 5\n"
-                                       "box 2.5 3.8 1.0 0.6\n"
-                                       "box 5.5 1.0 0.8 0.8 30\n"
-                                       "circle 6.5 3.5 0.2\n";
-  std::ofstream(dir / "tiny.toml") << "name = \"tiny\"\n"
-                                      "description = \"trainer test room\"\n"
-                                      "world = \"tiny.world\"\n"
-                                      "seed = 5\n"
-                                      "[route]\n"
-                                      "waypoints = [[1.0, 2.0], [4.0, 2.0]]\n"
-                                      "start_dwell_s = 0.3\n"
-                                      "end_dwell_s = 0.2\n"
-                                      "[lidar]\n"
-                                      "points_per_second = 1800\n"
-                                      "[evaluation]\n"
-                                      "beam_step = 1\n";
-  return (dir / "tiny.toml").string();
+  std::ofstream(dir / (stem + ".world")) << world_text;
+  std::ofstream(dir / (stem + ".toml")) << identity_toml << "world = \"" << stem << ".world\"\n"
+                                        << "[route]\n"
+                                        << "waypoints = " << waypoints << "\n"
+                                        << "start_dwell_s = 0.3\n"
+                                           "end_dwell_s = 0.2\n"
+                                           "[lidar]\n"
+                                           "points_per_second = 1800\n"
+                                           "[evaluation]\n"
+                                           "beam_step = 1\n";
+  return (dir / (stem + ".toml")).string();
+}
+
+inline std::string WriteTinyScenario(const std::string& tag) {
+  return WriteTinyScene(tag, "tiny",
+                        "# tiny test room\n"
+                        "polygon 0 0 8 0 8 5 0 5\n"
+                        "box 2.5 3.8 1.0 0.6\n"
+                        "box 5.5 1.0 0.8 0.8 30\n"
+                        "circle 6.5 3.5 0.2\n",
+                        "name = \"tiny\"\ndescription = \"trainer test room\"\nseed = 5\n",
+                        "[[1.0, 2.0], [4.0, 2.0]]");
 }
 
 // A tiny degenerate scenario: a smooth 1.6 m × 20 m corridor walked for 3 m along its axis
 // (the simulator labels its revolutions degenerate). Same lidar as the room.
 inline std::string WriteTinyCorridor(const std::string& tag) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("doa-train-test-" + tag + "-" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
-  std::ofstream(dir / "corridor.world") << "# tiny smooth corridor\n"
-                                           "polygon 0 0 20 0 20 1.6 0 1.6\n";
-  std::ofstream(dir / "corridor.toml") << "name = \"tiny-corridor\"\n"
-                                          "description = \"trainer test corridor\"\n"
-                                          "world = \"corridor.world\"\n"
-                                          "seed = 6\n"
-                                          "[route]\n"
-                                          "waypoints = [[8.0, 0.8], [11.0, 0.8]]\n"
-                                          "start_dwell_s = 0.3\n"
-                                          "end_dwell_s = 0.2\n"
-                                          "[lidar]\n"
-                                          "points_per_second = 1800\n"
-                                          "[evaluation]\n"
-                                          "beam_step = 1\n";
-  return (dir / "corridor.toml").string();
+  return WriteTinyScene(
+      tag, "corridor",
+      "# tiny smooth corridor\n"
+      "polygon 0 0 20 0 20 1.6 0 1.6\n",
+      "name = \"tiny-corridor\"\ndescription = \"trainer test corridor\"\nseed = 6\n",
+      "[[8.0, 0.8], [11.0, 0.8]]");
 }
 
 }  // namespace doa::train::testing
