@@ -2,11 +2,62 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <numeric>
 #include <random>
 
 namespace doa::train {
+
+std::string AdvantageGroupsName(AdvantageGroups groups) {
+  switch (groups) {
+    case AdvantageGroups::kBatch:
+      return "batch";
+    case AdvantageGroups::kScene:
+      return "scene";
+    case AdvantageGroups::kLabel:
+      return "label";
+  }
+  return "batch";
+}
+
+bool ParseAdvantageGroups(const std::string& name, AdvantageGroups& out) {
+  for (const AdvantageGroups g :
+       {AdvantageGroups::kBatch, AdvantageGroups::kScene, AdvantageGroups::kLabel}) {
+    if (name == AdvantageGroupsName(g)) {
+      out = g;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::vector<float> NormalizeAdvantagesPerGroup(std::span<const double> advantage,
+                                               std::span<const int> group) {
+  struct Moments {
+    double sum = 0.0;
+    double sum_squares = 0.0;
+    int count = 0;
+  };
+  std::map<int, Moments> moments;
+  for (std::size_t i = 0; i < advantage.size(); ++i) {
+    Moments& m = moments[group[i]];
+    m.sum += advantage[i];
+    ++m.count;
+  }
+  for (std::size_t i = 0; i < advantage.size(); ++i) {
+    Moments& m = moments[group[i]];
+    const double d = advantage[i] - m.sum / m.count;
+    m.sum_squares += d * d;
+  }
+  std::vector<float> out(advantage.size());
+  for (std::size_t i = 0; i < advantage.size(); ++i) {
+    const Moments& m = moments[group[i]];
+    const double stddev = std::sqrt(m.sum_squares / m.count) + 1e-8;
+    out[i] = static_cast<float>((advantage[i] - m.sum / m.count) / stddev);
+  }
+  return out;
+}
 
 torch::Tensor StackObservations(const std::vector<const nn::TokenPair*>& observations) {
   const auto n = static_cast<std::int64_t>(observations.size());
@@ -39,14 +90,29 @@ PpoStats PpoLearner::Update(const std::vector<EpisodeRecord>& episodes, double s
   PpoStats stats;
   std::vector<const nn::TokenPair*> observations;
   std::vector<float> u, rewards;
+  std::vector<int> group;  // advantage normalisation group of each transition
+  std::map<std::string, int> scene_group;
   std::vector<std::int64_t> episode_end;  // exclusive end index of each episode
   std::vector<const nn::TokenPair*> finals;
   std::vector<std::int64_t> final_of_episode;  // index into finals or -1
   for (const EpisodeRecord& e : episodes) {
+    const int scene =
+        scene_group.emplace(e.task.scenario, static_cast<int>(scene_group.size())).first->second;
     for (const Transition& t : e.transitions) {
       observations.push_back(&t.observation);
       u.push_back(t.u);
       rewards.push_back(t.reward);
+      switch (config_.advantage_groups) {
+        case AdvantageGroups::kBatch:
+          group.push_back(0);
+          break;
+        case AdvantageGroups::kScene:
+          group.push_back(scene);
+          break;
+        case AdvantageGroups::kLabel:
+          group.push_back(t.degenerate ? 1 : 0);
+          break;
+      }
     }
     episode_end.push_back(static_cast<std::int64_t>(observations.size()));
     if (e.has_final_observation) {
@@ -111,15 +177,11 @@ PpoStats PpoLearner::Update(const std::vector<EpisodeRecord>& episodes, double s
     }
     begin = end;
   }
-  double mean = std::accumulate(advantage.begin(), advantage.end(), 0.0) / static_cast<double>(n);
-  double var = 0.0;
-  for (const double a : advantage) var += (a - mean) * (a - mean);
-  const double stddev = std::sqrt(var / static_cast<double>(n)) + 1e-8;
-  stats.mean_advantage = mean;
-  std::vector<float> adv_norm(advantage.size());
+  stats.mean_advantage =
+      std::accumulate(advantage.begin(), advantage.end(), 0.0) / static_cast<double>(n);
+  std::vector<float> adv_norm = NormalizeAdvantagesPerGroup(advantage, group);
   std::vector<float> target_units(target.size());
-  for (std::size_t i = 0; i < advantage.size(); ++i) {
-    adv_norm[i] = static_cast<float>((advantage[i] - mean) / stddev);
+  for (std::size_t i = 0; i < target.size(); ++i) {
     target_units[i] = static_cast<float>(target[i] / value_unit);
   }
   const torch::Tensor adv_t = torch::from_blob(adv_norm.data(), {n}, torch::kFloat).clone();

@@ -8,6 +8,8 @@
 #include <torch/torch.h>
 
 #include <cstdint>
+#include <span>
+#include <string>
 #include <vector>
 
 #include "nn/torch_model/doa_torch_model.h"
@@ -17,6 +19,17 @@ namespace doa::train {
 
 using nn::DoaNet;
 using nn::DoaNetOutput;
+
+// Which transitions share one advantage mean and standard deviation before the surrogate.
+enum class AdvantageGroups {
+  kBatch,  // the whole batch (the usual PPO; the shipped weights)
+  kScene,  // the transitions of one scenario
+  kLabel,  // the transitions the simulator labels degenerate, and the rest (simulation only)
+};
+
+std::string AdvantageGroupsName(AdvantageGroups groups);
+// "batch", "scene" or "label"; false for anything else.
+bool ParseAdvantageGroups(const std::string& name, AdvantageGroups& out);
 
 struct PpoConfig {
   double learning_rate = 0.002;  // paper Table II
@@ -41,6 +54,13 @@ struct PpoConfig {
   // σ's exploration no longer reach any a that earns more; a scene that shares those features
   // (the frozen backbone) is then stuck at a ≈ 0 (nn/train/README.md "Tried in session 18").
   double logit_bound = 0.0;
+  // kScene / kLabel: every group's advantages get mean 0 and standard deviation 1 on their own.
+  // Why: with one normalisation per batch the corridors' regret advantages (O(1) on labelled
+  // updates) dwarf a feature-rich scene's action-cost advantages (O(0.1)), so the shared
+  // features follow the corridors to a ≈ 1 everywhere (nn/train/README.md "Tried in session 18",
+  // RGG-MIX); per group each kind of update pulls with the same weight. The labels only weight
+  // the loss; the policy's input stays the particle clouds.
+  AdvantageGroups advantage_groups = AdvantageGroups::kBatch;
   bool use_critic = true;
   // The critic head predicts V·(1 − γ): returns of ~1/(1 − γ) rewards stay O(1) for the head.
   bool scale_values = true;
@@ -80,6 +100,12 @@ class PpoLearner {
   std::vector<torch::Tensor> parameters_;
   std::unique_ptr<torch::optim::Adam> optimizer_;
 };
+
+// (advantage − mean) / standard deviation, the mean and deviation taken over the entries with
+// the same `group` id (ids are any non-negative integers; one group is the usual batch
+// normalisation). A group whose advantages are all equal maps to 0.
+std::vector<float> NormalizeAdvantagesPerGroup(std::span<const double> advantage,
+                                               std::span<const int> group);
 
 // [n, 2, 120] float tensor of observations (token 0 previous, token 1 current).
 torch::Tensor StackObservations(const std::vector<const nn::TokenPair*>& observations);

@@ -47,6 +47,8 @@ std::string TrainUsage() {
                            1.5 X (default 0: off, every epoch runs)
   --logit-bound X          soft wall: the loss gains mean(relu(|mu| - X)^2) on the policy's
                            mean logit (default 0: off; 4.6 is a in [0.01, 0.99])
+  --advantage-groups batch|scene|label   advantages normalised over the whole batch (default),
+                           per scenario, or per simulator label (degenerate or not)
   --sigma-start X --sigma-end X   exploration sigma on the logit per stage (default 1.0 0.2)
   --beam-step K            matcher and map beam decimation (default 8)
   --normalization fixed-scale|cloud-scale|minor-axis-scale   network input normalisation
@@ -179,7 +181,12 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
       s = ParseNumber(flag, v, t.ppo.target_kl);
     else if (flag == "--logit-bound")
       s = ParseNumber(flag, v, t.ppo.logit_bound);
-    else if (flag == "--sigma-start")
+    else if (flag == "--advantage-groups") {
+      if (!ParseAdvantageGroups(v, t.ppo.advantage_groups)) {
+        return Error{
+            fmt::format("--advantage-groups: expected batch, scene or label, got '{}'", v)};
+      }
+    } else if (flag == "--sigma-start")
       s = ParseNumber(flag, v, t.exploration.sigma_start);
     else if (flag == "--sigma-end")
       s = ParseNumber(flag, v, t.exploration.sigma_end);
@@ -301,7 +308,7 @@ std::string DescribeTrainConfig(const TrainCommand& c) {
       "action_cost = {}\nbeta_error = {}\nerror_scale_m = {}\nbeta_regret = {}\n"
       "regret_scale_m = {}\n"
       "learning_rate = {}\ngamma = {}\nclip = {}\nepochs = {}\nminibatch = {}\n"
-      "gae_lambda = {}\ntarget_kl = {}\nlogit_bound = {}\n"
+      "gae_lambda = {}\ntarget_kl = {}\nlogit_bound = {}\nadvantage_groups = \"{}\"\n"
       "critic = \"{}\"\nsigma_start = {}\nsigma_end = {}\nbeam_step = {}\n"
       "register_beam_step = {}\nnormalization = \"{}\"\ninput_scale_per_m = {}\n",
       c.ablation, t.seed, t.workers, t.episodes_per_iteration, t.environment.episode_steps,
@@ -309,7 +316,7 @@ std::string DescribeTrainConfig(const TrainCommand& c) {
       r.sigma_unit_m, r.beta_gain, r.gain_scale_m, r.gain_deadzone_m, r.gain_only_when_degenerate,
       r.action_cost, r.beta_error, r.error_scale_m, r.beta_regret, r.regret_scale_m,
       t.ppo.learning_rate, t.ppo.gamma, t.ppo.clip, t.ppo.epochs, t.ppo.minibatch, t.ppo.gae_lambda,
-      t.ppo.target_kl, t.ppo.logit_bound,
+      t.ppo.target_kl, t.ppo.logit_bound, AdvantageGroupsName(t.ppo.advantage_groups),
       !t.ppo.use_critic ? "none" : (t.separate_critic ? "separate" : "shared backbone"),
       t.exploration.sigma_start, t.exploration.sigma_end, t.environment.filter.beam_step,
       t.environment.filter.register_beam_step,

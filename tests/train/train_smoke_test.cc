@@ -267,6 +267,42 @@ TEST(TrainSmokeTest, ATargetKlStopsABatchBeforeThePolicyMovesFurther) {
   EXPECT_EQ(bound->config.ppo.logit_bound, 4.6);
   EXPECT_NE(DescribeTrainConfig(*bound).find("logit_bound = 4.6"), std::string::npos);
   EXPECT_FALSE(ParseTrainCommand({"--run-dir", "x", "--logit-bound", "-1"}).ok());
+  auto groups = ParseTrainCommand({"--run-dir", "x", "--advantage-groups", "label"});
+  ASSERT_TRUE(groups.ok()) << groups.error().message;
+  EXPECT_EQ(groups->config.ppo.advantage_groups, AdvantageGroups::kLabel);
+  EXPECT_NE(DescribeTrainConfig(*groups).find("advantage_groups = \"label\""), std::string::npos);
+  EXPECT_EQ(ParseTrainCommand({"--run-dir", "x"})->config.ppo.advantage_groups,
+            AdvantageGroups::kBatch);
+  auto bad_groups = ParseTrainCommand({"--run-dir", "x", "--advantage-groups", "episode"});
+  ASSERT_FALSE(bad_groups.ok());
+  EXPECT_NE(bad_groups.error().message.find("--advantage-groups"), std::string::npos);
+}
+
+// Per-group normalisation: a group of large advantages and one of small ones each come out with
+// mean 0 and deviation 1 (so the small one is not drowned), one group is the batch
+// normalisation, and a group of equal advantages carries no signal.
+TEST(TrainSmokeTest, AdvantagesAreNormalisedWithinTheirGroup) {
+  const std::vector<double> advantage = {10.0, -10.0, 30.0, 0.1, -0.1, 0.3, 5.0, 5.0};
+  const std::vector<int> group = {1, 1, 1, 0, 0, 0, 4, 4};
+  const std::vector<float> out = NormalizeAdvantagesPerGroup(advantage, group);
+  ASSERT_EQ(out.size(), advantage.size());
+  for (const int g : {0, 1}) {
+    double sum = 0.0, sum_squares = 0.0;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      if (group[i] != g) continue;
+      const auto value = static_cast<double>(out[i]);
+      sum += value;
+      sum_squares += value * value;
+    }
+    EXPECT_NEAR(sum / 3.0, 0.0, 1e-5) << g;
+    EXPECT_NEAR(sum_squares / 3.0, 1.0, 1e-4) << g;
+  }
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_NEAR(out[i], out[i + 3], 1e-4);  // same shape
+  EXPECT_EQ(out[6], 0.0F);
+  EXPECT_EQ(out[7], 0.0F);
+  const std::vector<float> one = NormalizeAdvantagesPerGroup(advantage, std::vector<int>(8, 0));
+  EXPECT_GT(one[2], 1.0F);
+  EXPECT_LT(std::abs(one[5] - one[4]), 0.05F);  // one batch normalisation: the small ones flatten
 }
 
 TEST(TrainSmokeTest, TheNormalisationIsAnOptionAndTheRunRemembersIt) {
