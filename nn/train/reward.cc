@@ -112,7 +112,8 @@ RewardTerms ComputeReward(const RewardConfig& config, const slam::UpdateRecord& 
       const double credited_gain_m =
           credited ? ShrinkTowardZero(t.error_gain_m, config.gain_deadzone_m) : 0.0;
       t.gain = config.beta_gain * (0.5 + 0.5 * std::tanh(credited_gain_m / config.gain_scale_m));
-      t.action = -config.action_cost * std::clamp(a, 0.0, 1.0);
+      const bool charged = !truth->degenerate || !config.cost_only_when_not_degenerate;
+      t.action = charged ? -config.action_cost * std::clamp(a, 0.0, 1.0) : 0.0;
       t.error = config.beta_error * std::exp(-t.chosen_error_m / config.error_scale_m);
       // The same label gate as the gain: off the labelled-degenerate updates the regret is 0
       // and only the action cost acts (a mix of p_u and p_z is often better than either end in

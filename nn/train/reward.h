@@ -53,6 +53,12 @@
 //             without saturating there, and it needs no label (nn/train/README.md "Tried in
 //             session 18"). Negative ρ (a mix better than both ends) earns a bonus. Gated by
 //             the labels like the gain when gain_only_when_degenerate is set (0 elsewhere).
+//   cost gate with cost_only_when_not_degenerate the action cost counts only on updates the
+//             simulator labels not degenerate (off by default: every update). Why: on labelled
+//             updates the cost works against the regret, and a cost large enough to take a
+//             feature-rich scene to a ≈ 0 took the corridors down with it (0.4: corridors
+//             a 0.08 after 100 episodes; nn/train/README.md "Tried in session 19"); gated, each
+//             label's updates see one pull only.
 // The policy's input stays the particle clouds; only the reward sees the ground truth.
 #pragma once
 
@@ -89,6 +95,8 @@ struct RewardConfig {
   // The gain is neutral (and the regret 0) on updates labelled not degenerate.
   bool gain_only_when_degenerate = false;
   double action_cost = 0.05;
+  // The action cost is 0 on updates labelled degenerate.
+  bool cost_only_when_not_degenerate = false;
   double beta_error = 0.0;       // weight of the absolute-error term (0: off, the shipped reward)
   double error_scale_m = 1.0;    // e at which the error term has fallen to 1/e
   double beta_regret = 0.0;      // weight of the regret term (0: off, the shipped reward)

@@ -35,6 +35,8 @@ std::string TrainUsage() {
                            shrunk by M (default 0)
   --gain-when-degenerate   privileged: the gain (and the regret) count only on updates the
                            simulator labels degenerate (neutral elsewhere; default: every update)
+  --cost-when-not-degenerate   privileged: the action cost counts only on updates the simulator
+                           labels not degenerate (default: every update)
   --beta-error X           privileged: weight of exp(-e / error-scale), e the cloud's absolute
                            ground-truth error (default 0: off; meant with --gae-lambda)
   --error-scale M          privileged: error at which that term falls to 1/e, m (default 1)
@@ -116,6 +118,10 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
     }
     if (flag == "--gain-when-degenerate") {
       t.environment.reward.gain_only_when_degenerate = true;
+      continue;
+    }
+    if (flag == "--cost-when-not-degenerate") {
+      t.environment.reward.cost_only_when_not_degenerate = true;
       continue;
     }
     if (i + 1 >= args.size()) return Error{fmt::format("{} needs a value (or is unknown)", flag)};
@@ -305,7 +311,8 @@ std::string DescribeTrainConfig(const TrainCommand& c) {
       "ablation = \"{}\"\nseed = {}\nworkers = {}\nepisodes_per_iteration = {}\n"
       "episode_steps = {}\nreward = \"{}\"\nbeta = [{}, {}, {}, {}]\nsigma_unit_m = {}\n"
       "beta_gain = {}\ngain_scale_m = {}\ngain_deadzone_m = {}\ngain_only_when_degenerate = {}\n"
-      "action_cost = {}\nbeta_error = {}\nerror_scale_m = {}\nbeta_regret = {}\n"
+      "action_cost = {}\ncost_only_when_not_degenerate = {}\nbeta_error = {}\nerror_scale_m = "
+      "{}\nbeta_regret = {}\n"
       "regret_scale_m = {}\n"
       "learning_rate = {}\ngamma = {}\nclip = {}\nepochs = {}\nminibatch = {}\n"
       "gae_lambda = {}\ntarget_kl = {}\nlogit_bound = {}\nadvantage_groups = \"{}\"\n"
@@ -314,9 +321,10 @@ std::string DescribeTrainConfig(const TrainCommand& c) {
       c.ablation, t.seed, t.workers, t.episodes_per_iteration, t.environment.episode_steps,
       RewardKindName(r.kind), r.beta_covariance, r.beta_score, r.beta_neff, r.beta_smoothness,
       r.sigma_unit_m, r.beta_gain, r.gain_scale_m, r.gain_deadzone_m, r.gain_only_when_degenerate,
-      r.action_cost, r.beta_error, r.error_scale_m, r.beta_regret, r.regret_scale_m,
-      t.ppo.learning_rate, t.ppo.gamma, t.ppo.clip, t.ppo.epochs, t.ppo.minibatch, t.ppo.gae_lambda,
-      t.ppo.target_kl, t.ppo.logit_bound, AdvantageGroupsName(t.ppo.advantage_groups),
+      r.action_cost, r.cost_only_when_not_degenerate, r.beta_error, r.error_scale_m, r.beta_regret,
+      r.regret_scale_m, t.ppo.learning_rate, t.ppo.gamma, t.ppo.clip, t.ppo.epochs, t.ppo.minibatch,
+      t.ppo.gae_lambda, t.ppo.target_kl, t.ppo.logit_bound,
+      AdvantageGroupsName(t.ppo.advantage_groups),
       !t.ppo.use_critic ? "none" : (t.separate_critic ? "separate" : "shared backbone"),
       t.exploration.sigma_start, t.exploration.sigma_end, t.environment.filter.beam_step,
       t.environment.filter.register_beam_step,

@@ -123,6 +123,25 @@ TEST(RewardTest, LabelGateMakesTheGainNeutralOnUpdatesNotLabelledDegenerate) {
               0.5 + 0.5 * std::tanh(0.08 / 0.01), 1e-12);
 }
 
+TEST(RewardTest, CostGateChargesTheActionOnlyOnUpdatesNotLabelledDegenerate) {
+  Fixture f({1.1, 0.0, 0.0}, {1.02, 0.0, 0.0}, 80.0, 100, 30.0);
+  GroundTruth truth;
+  truth.true_pose = {1.0, 0.0, 0.0};
+  RewardConfig config;
+  config.kind = RewardKind::kPrivileged;
+  config.action_cost = 0.4;
+  truth.degenerate = true;
+  EXPECT_NEAR(ComputeReward(config, f.update, f.outcome, 0.8, 0.8, &truth).action, -0.4 * 0.8,
+              1e-12);  // ungated: every update pays
+  config.cost_only_when_not_degenerate = true;
+  const RewardTerms degenerate = ComputeReward(config, f.update, f.outcome, 0.8, 0.8, &truth);
+  EXPECT_EQ(degenerate.action, 0.0);
+  truth.degenerate = false;
+  const RewardTerms plain = ComputeReward(config, f.update, f.outcome, 0.8, 0.8, &truth);
+  EXPECT_NEAR(plain.action, -0.4 * 0.8, 1e-12);
+  EXPECT_NEAR(plain.total - degenerate.total, plain.action, 1e-12);  // the gain is ungated here
+}
+
 TEST(RewardTest, ErrorTermRewardsALowAbsoluteErrorOnlyWhenWeighted) {
   // p_z 0.1 m off, the kept pose 0.5 m off the truth.
   Fixture f({1.1, 0.0, 0.0}, {1.5, 0.0, 0.0}, 80.0, 100, 30.0);

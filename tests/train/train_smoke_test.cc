@@ -267,6 +267,11 @@ TEST(TrainSmokeTest, ATargetKlStopsABatchBeforeThePolicyMovesFurther) {
   EXPECT_EQ(bound->config.ppo.logit_bound, 4.6);
   EXPECT_NE(DescribeTrainConfig(*bound).find("logit_bound = 4.6"), std::string::npos);
   EXPECT_FALSE(ParseTrainCommand({"--run-dir", "x", "--logit-bound", "-1"}).ok());
+  auto gated = ParseTrainCommand({"--run-dir", "x", "--cost-when-not-degenerate"});
+  ASSERT_TRUE(gated.ok()) << gated.error().message;
+  EXPECT_TRUE(gated->config.environment.reward.cost_only_when_not_degenerate);
+  EXPECT_NE(DescribeTrainConfig(*gated).find("cost_only_when_not_degenerate = true"),
+            std::string::npos);
   auto groups = ParseTrainCommand({"--run-dir", "x", "--advantage-groups", "label"});
   ASSERT_TRUE(groups.ok()) << groups.error().message;
   EXPECT_EQ(groups->config.ppo.advantage_groups, AdvantageGroups::kLabel);
