@@ -163,8 +163,8 @@ int RewardCheckCommand(int argc, char** argv) {
     const bool is_own = std::find(own.begin(), own.end(), args[i]) != own.end();
     std::vector<std::string>& into = is_own ? own_args : reward_args;
     into.push_back(args[i]);
-    const bool takes_value =
-        args[i] != "--gain-when-degenerate" && args[i] != "--cost-when-not-degenerate";
+    const bool takes_value = args[i] != "--gain-when-degenerate" &&
+                             args[i] != "--cost-when-not-degenerate" && args[i] != "--regret-log";
     if (takes_value && i + 1 < args.size()) into.push_back(args[++i]);
   }
   auto reward_command = ParseTrainCommand(reward_args);

@@ -119,8 +119,10 @@ RewardTerms ComputeReward(const RewardConfig& config, const slam::UpdateRecord& 
       // and only the action cost acts (a mix of p_u and p_z is often better than either end in
       // a feature-rich scene, so the ungated regret asks for a ≈ 0.5 there; README "Tried in
       // session 18").
-      t.regret =
-          credited ? -config.beta_regret * std::tanh(t.regret_m / config.regret_scale_m) : 0.0;
+      const double regret_units = t.regret_m / config.regret_scale_m;
+      const double shaped =
+          config.regret_log ? std::log1p(std::max(regret_units, 0.0)) : std::tanh(regret_units);
+      t.regret = credited ? -config.beta_regret * shaped : 0.0;
     }
   }
   t.total = t.covariance + t.score + t.neff + t.smoothness + t.gain + t.action + t.error + t.regret;

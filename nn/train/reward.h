@@ -53,6 +53,13 @@
 //             without saturating there, and it needs no label (nn/train/README.md "Tried in
 //             session 18"). Negative ρ (a mix better than both ends) earns a bonus. Gated by
 //             the labels like the gain when gain_only_when_degenerate is set (0 elsewhere).
+//   log shape with regret_log the regret term is −β_regret·ln(1 + max(ρ, 0) / regret_scale_m)
+//             instead (off by default). Why: in a stagnating corridor ρ ≈ (1 − a)·d, so its slope
+//             in a is β/(1 − a + scale/d) — it grows toward a = 1 and, times the sigmoid's slope
+//             a(1 − a), pulls the logit with a constant force up to a ≈ 1 − scale/d, where the
+//             tanh had flattened: agents at a ≈ 0.985 in the featureless corridor still lost
+//             2.3–6.2 m over 1070 updates, a = 1.000 lost 0.7 m (nn/train/README.md "Tried in
+//             session 19"). No bonus for ρ < 0.
 //   cost gate with cost_only_when_not_degenerate the action cost counts only on updates the
 //             simulator labels not degenerate (off by default: every update). Why: on labelled
 //             updates the cost works against the regret, and a cost large enough to take a
@@ -100,7 +107,8 @@ struct RewardConfig {
   double beta_error = 0.0;       // weight of the absolute-error term (0: off, the shipped reward)
   double error_scale_m = 1.0;    // e at which the error term has fallen to 1/e
   double beta_regret = 0.0;      // weight of the regret term (0: off, the shipped reward)
-  double regret_scale_m = 0.01;  // tanh scale of the regret ρ
+  double regret_scale_m = 0.01;  // tanh scale of the regret ρ (log shape: ρ of ln 2)
+  bool regret_log = false;       // −β·ln(1 + ρ⁺/scale) instead of −β·tanh(ρ/scale)
 };
 
 // Checks ranges; the error names the field.

@@ -43,6 +43,8 @@ std::string TrainUsage() {
   --beta-regret X          privileged: weight of -tanh(rho / regret-scale), rho the kept cloud's
                            error minus the better of p_u's and p_z's (default 0: off)
   --regret-scale M         privileged: tanh scale of that regret, m (default 0.01)
+  --regret-log             privileged: the regret is -ln(1 + max(rho, 0) / regret-scale) instead
+                           of the tanh (its pull on a does not fade toward a = 1)
   --sigma-unit M           length unit of sigma_x^2 + sigma_y^2 in eq. (15) (default 0.1)
   --lr X --gamma X --clip X --epochs N --minibatch N --gae-lambda X   PPO (0.002 0.98 0.2 5 200 0)
   --target-kl X            stop a batch's epochs once a minibatch's approximate KL passes
@@ -122,6 +124,10 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
     }
     if (flag == "--cost-when-not-degenerate") {
       t.environment.reward.cost_only_when_not_degenerate = true;
+      continue;
+    }
+    if (flag == "--regret-log") {
+      t.environment.reward.regret_log = true;
       continue;
     }
     if (i + 1 >= args.size()) return Error{fmt::format("{} needs a value (or is unknown)", flag)};
@@ -313,7 +319,7 @@ std::string DescribeTrainConfig(const TrainCommand& c) {
       "beta_gain = {}\ngain_scale_m = {}\ngain_deadzone_m = {}\ngain_only_when_degenerate = {}\n"
       "action_cost = {}\ncost_only_when_not_degenerate = {}\nbeta_error = {}\nerror_scale_m = "
       "{}\nbeta_regret = {}\n"
-      "regret_scale_m = {}\n"
+      "regret_scale_m = {}\nregret_log = {}\n"
       "learning_rate = {}\ngamma = {}\nclip = {}\nepochs = {}\nminibatch = {}\n"
       "gae_lambda = {}\ntarget_kl = {}\nlogit_bound = {}\nadvantage_groups = \"{}\"\n"
       "critic = \"{}\"\nsigma_start = {}\nsigma_end = {}\nbeam_step = {}\n"
@@ -322,8 +328,8 @@ std::string DescribeTrainConfig(const TrainCommand& c) {
       RewardKindName(r.kind), r.beta_covariance, r.beta_score, r.beta_neff, r.beta_smoothness,
       r.sigma_unit_m, r.beta_gain, r.gain_scale_m, r.gain_deadzone_m, r.gain_only_when_degenerate,
       r.action_cost, r.cost_only_when_not_degenerate, r.beta_error, r.error_scale_m, r.beta_regret,
-      r.regret_scale_m, t.ppo.learning_rate, t.ppo.gamma, t.ppo.clip, t.ppo.epochs, t.ppo.minibatch,
-      t.ppo.gae_lambda, t.ppo.target_kl, t.ppo.logit_bound,
+      r.regret_scale_m, r.regret_log, t.ppo.learning_rate, t.ppo.gamma, t.ppo.clip, t.ppo.epochs,
+      t.ppo.minibatch, t.ppo.gae_lambda, t.ppo.target_kl, t.ppo.logit_bound,
       AdvantageGroupsName(t.ppo.advantage_groups),
       !t.ppo.use_critic ? "none" : (t.separate_critic ? "separate" : "shared backbone"),
       t.exploration.sigma_start, t.exploration.sigma_end, t.environment.filter.beam_step,

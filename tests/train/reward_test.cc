@@ -208,6 +208,33 @@ TEST(RewardTest, RegretComparesTheKeptCloudWithTheBetterOfMotionAndMatch) {
   EXPECT_NE(ValidateRewardConfig(config).error().message.find("regret_scale_m"), std::string::npos);
 }
 
+TEST(RewardTest, LogRegretKeepsPullingTowardTheBetterEnd) {
+  // p_z 0.1 m off, p_u exact: the kept pose 0.05 m / 0.005 m off stands for a = 0.5 / 0.95.
+  GroundTruth truth;
+  truth.true_pose = {1.0, 0.0, 0.0};
+  RewardConfig config;
+  config.kind = RewardKind::kPrivileged;
+  config.beta_regret = 1.0;
+  config.regret_scale_m = 0.01;
+  auto regret_at = [&](double kept_x) {
+    Fixture f({1.1, 0.0, 0.0}, {kept_x, 0.0, 0.0}, 80.0, 100, 30.0);
+    f.SetMotionPose({1.0, 0.0, 0.0});
+    return ComputeReward(config, f.update, f.outcome, 0.9, 0.9, &truth).regret;
+  };
+  const double tanh_gap = regret_at(1.005) - regret_at(1.05);
+  config.regret_log = true;
+  EXPECT_NEAR(regret_at(1.05), -std::log1p(5.0), 1e-9);
+  const double log_gap = regret_at(1.005) - regret_at(1.05);
+  // ln(6) − ln(1.5) = 1.39 against tanh(5) − tanh(0.5) = 0.54: the tanh has saturated at 5 cm.
+  EXPECT_NEAR(log_gap, std::log(6.0 / 1.5), 1e-9);
+  EXPECT_GT(log_gap, 2.0 * tanh_gap);
+  EXPECT_NEAR(regret_at(1.0), 0.0, 1e-9);
+  // A kept cloud better than both ends earns no bonus in the log shape.
+  Fixture mix({1.1, 0.0, 0.0}, {1.0, 0.0, 0.0}, 80.0, 100, 30.0);
+  mix.SetMotionPose({1.02, 0.0, 0.0});
+  EXPECT_EQ(ComputeReward(config, mix.update, mix.outcome, 0.5, 0.5, &truth).regret, 0.0);
+}
+
 TEST(RewardTest, WorldFromOdomIsAppliedBeforeComparingWithTheTruth) {
   Fixture f({1.0, 0.0, 0.0}, {1.0, 0.0, 0.0}, 80.0, 100, 30.0);
   GroundTruth truth;

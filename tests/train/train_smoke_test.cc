@@ -272,6 +272,10 @@ TEST(TrainSmokeTest, ATargetKlStopsABatchBeforeThePolicyMovesFurther) {
   EXPECT_TRUE(gated->config.environment.reward.cost_only_when_not_degenerate);
   EXPECT_NE(DescribeTrainConfig(*gated).find("cost_only_when_not_degenerate = true"),
             std::string::npos);
+  auto log_regret = ParseTrainCommand({"--run-dir", "x", "--regret-log"});
+  ASSERT_TRUE(log_regret.ok()) << log_regret.error().message;
+  EXPECT_TRUE(log_regret->config.environment.reward.regret_log);
+  EXPECT_NE(DescribeTrainConfig(*log_regret).find("regret_log = true"), std::string::npos);
   auto groups = ParseTrainCommand({"--run-dir", "x", "--advantage-groups", "label"});
   ASSERT_TRUE(groups.ok()) << groups.error().message;
   EXPECT_EQ(groups->config.ppo.advantage_groups, AdvantageGroups::kLabel);
