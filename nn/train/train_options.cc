@@ -23,6 +23,7 @@ std::string TrainUsage() {
   --stage1-episodes N      feature-rich stage (default 300)
   --stage2-episodes N      corridor stage (default 700; the paper: 1000 in all)
   --stage1-scenes A,B      default train-warehouse
+  --stage2-lr X            Adam learning rate of stage 2 (default: --lr's)
   --stage2-scenes A,B      default train-corridor-40m,train-corridor-bend,train-corridor-40m,
                            train-warehouse (cycled)
   --episodes-per-iteration N  episodes per PPO batch (default 4)
@@ -104,6 +105,7 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
   int stage2 = 700;
   std::vector<std::string> scenes1 = {"train-warehouse"};
   std::vector<std::string> scenes2 = TransferStages(0, 0)[1].scenarios;
+  double stage2_lr = 0.0;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& flag = args[i];
     if (flag == "--help" || flag == "-h") {
@@ -149,6 +151,8 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
       s = ParseNumber(flag, v, stage2);
     else if (flag == "--stage1-scenes")
       scenes1 = doa::SplitCommaList(v);
+    else if (flag == "--stage2-lr")
+      s = ParseNumber(flag, v, stage2_lr);
     else if (flag == "--stage2-scenes")
       scenes2 = doa::SplitCommaList(v);
     else if (flag == "--episodes-per-iteration")
@@ -249,6 +253,8 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
   std::vector<StageConfig> stages = TransferStages(stage1, stage2);
   stages[0].scenarios = scenes1;
   stages[1].scenarios = scenes2;
+  if (!(stage2_lr >= 0.0)) return Error{"--stage2-lr must be > 0"};
+  stages[1].learning_rate = stage2_lr;
   // Ablations (paper Fig. 4 / Table III): E1 policy + critic + transfer learning.
   if (c.ablation == "E1") {
   } else if (c.ablation == "E2") {  // policy + critic, trained directly in the corridor stage
@@ -342,6 +348,7 @@ std::string DescribeTrainConfig(const TrainCommand& c) {
         "\n[[stage]]\nname = \"{}\"\nscenes = {}\nepisodes = {}\nfreeze_backbone = {}\n"
         "freeze_neck = {}\n",
         s.name, Join(s.scenarios), s.episodes, s.freeze_backbone, s.freeze_neck);
+    if (s.learning_rate > 0.0) out += fmt::format("learning_rate = {}\n", s.learning_rate);
   }
   return out;
 }

@@ -273,7 +273,9 @@ Status Train(const TrainConfig& config) {
     if (!critic.is_empty()) {
       for (const torch::Tensor& p : Trainable(critic)) params.push_back(p);
     }
-    PpoLearner learner(policy, critic, config.ppo, params);
+    PpoConfig stage_ppo = config.ppo;
+    if (stage.learning_rate > 0.0) stage_ppo.learning_rate = stage.learning_rate;
+    PpoLearner learner(policy, critic, stage_ppo, params);
     if (resumed_mid_stage && std::filesystem::exists(checkpoint + "/optimizer.pt") &&
         state.episode_in_stage > 0) {
       torch::load(learner.optimizer(), checkpoint + "/optimizer.pt");

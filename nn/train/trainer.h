@@ -25,6 +25,11 @@ struct StageConfig {
   int episodes = 0;
   bool freeze_backbone = false;  // pair + fc1 + fc2
   bool freeze_neck = false;      // neck1 + neck2 (ablation E5 with freeze_backbone)
+  // > 0: this stage's Adam learning rate instead of PpoConfig::learning_rate. Why: at the
+  // paper's 0.002 a stage-2 batch moved every scene's a together by 0.3–0.5 (KL up to 0.6 per
+  // batch even with --target-kl), so where a run stopped decided the agent
+  // (nn/train/README.md "Tried in session 19").
+  double learning_rate = 0.0;
 };
 
 struct TrainConfig {

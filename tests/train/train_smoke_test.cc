@@ -276,6 +276,13 @@ TEST(TrainSmokeTest, ATargetKlStopsABatchBeforeThePolicyMovesFurther) {
   ASSERT_TRUE(log_regret.ok()) << log_regret.error().message;
   EXPECT_TRUE(log_regret->config.environment.reward.regret_log);
   EXPECT_NE(DescribeTrainConfig(*log_regret).find("regret_log = true"), std::string::npos);
+  auto stage2_lr = ParseTrainCommand({"--run-dir", "x", "--stage2-lr", "0.0005"});
+  ASSERT_TRUE(stage2_lr.ok()) << stage2_lr.error().message;
+  ASSERT_EQ(stage2_lr->config.stages.size(), 2U);
+  EXPECT_EQ(stage2_lr->config.stages[0].learning_rate, 0.0);  // stage 1 keeps --lr
+  EXPECT_EQ(stage2_lr->config.stages[1].learning_rate, 0.0005);
+  EXPECT_NE(DescribeTrainConfig(*stage2_lr).find("learning_rate = 0.0005"), std::string::npos);
+  EXPECT_FALSE(ParseTrainCommand({"--run-dir", "x", "--stage2-lr", "-1"}).ok());
   auto groups = ParseTrainCommand({"--run-dir", "x", "--advantage-groups", "label"});
   ASSERT_TRUE(groups.ok()) << groups.error().message;
   EXPECT_EQ(groups->config.ppo.advantage_groups, AdvantageGroups::kLabel);
