@@ -163,9 +163,7 @@ int RewardCheckCommand(int argc, char** argv) {
     const bool is_own = std::find(own.begin(), own.end(), args[i]) != own.end();
     std::vector<std::string>& into = is_own ? own_args : reward_args;
     into.push_back(args[i]);
-    const bool takes_value = args[i] != "--gain-when-degenerate" &&
-                             args[i] != "--cost-when-not-degenerate" && args[i] != "--regret-log";
-    if (takes_value && i + 1 < args.size()) into.push_back(args[++i]);
+    if (!IsTrainSwitch(args[i]) && i + 1 < args.size()) into.push_back(args[++i]);
   }
   auto reward_command = ParseTrainCommand(reward_args);
   if (!reward_command) return Fail("reward-check: " + reward_command.error().message);

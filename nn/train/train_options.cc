@@ -97,6 +97,15 @@ std::string Join(const std::vector<std::string>& items) {
 
 }  // namespace
 
+bool IsTrainSwitch(const std::string& flag) {
+  // Keep in step with the value-less branches at the top of ParseTrainCommand's loop.
+  for (const char* name : {"--help", "-h", "--resume", "--quiet", "--gain-when-degenerate",
+                           "--cost-when-not-degenerate", "--regret-log"}) {
+    if (flag == name) return true;
+  }
+  return false;
+}
+
 Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
   TrainCommand c;
   TrainConfig& t = c.config;
@@ -253,7 +262,7 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
   std::vector<StageConfig> stages = TransferStages(stage1, stage2);
   stages[0].scenarios = scenes1;
   stages[1].scenarios = scenes2;
-  if (!(stage2_lr >= 0.0)) return Error{"--stage2-lr must be > 0"};
+  if (!(stage2_lr >= 0.0)) return Error{"--stage2-lr must be > 0 (or 0: --lr's)"};
   stages[1].learning_rate = stage2_lr;
   // Ablations (paper Fig. 4 / Table III): E1 policy + critic + transfer learning.
   if (c.ablation == "E1") {
@@ -323,9 +332,9 @@ std::string DescribeTrainConfig(const TrainCommand& c) {
       "ablation = \"{}\"\nseed = {}\nworkers = {}\nepisodes_per_iteration = {}\n"
       "episode_steps = {}\nreward = \"{}\"\nbeta = [{}, {}, {}, {}]\nsigma_unit_m = {}\n"
       "beta_gain = {}\ngain_scale_m = {}\ngain_deadzone_m = {}\ngain_only_when_degenerate = {}\n"
-      "action_cost = {}\ncost_only_when_not_degenerate = {}\nbeta_error = {}\nerror_scale_m = "
-      "{}\nbeta_regret = {}\n"
-      "regret_scale_m = {}\nregret_log = {}\n"
+      "action_cost = {}\ncost_only_when_not_degenerate = {}\n"
+      "beta_error = {}\nerror_scale_m = {}\nbeta_regret = {}\nregret_scale_m = {}\n"
+      "regret_log = {}\n"
       "learning_rate = {}\ngamma = {}\nclip = {}\nepochs = {}\nminibatch = {}\n"
       "gae_lambda = {}\ntarget_kl = {}\nlogit_bound = {}\nadvantage_groups = \"{}\"\n"
       "critic = \"{}\"\nsigma_start = {}\nsigma_end = {}\nbeam_step = {}\n"

@@ -22,6 +22,9 @@ struct TrainCommand {
 std::string TrainUsage();
 // argv after "train".
 Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args);
+// True for the flags ParseTrainCommand takes without a value (--resume, --quiet, the reward
+// switches, --help): what a tool forwarding train flags needs to split its argv.
+bool IsTrainSwitch(const std::string& flag);
 // Every setting, one `key = value` a line (TOML), for config.txt and the manifest.
 std::string DescribeTrainConfig(const TrainCommand& command);
 // The input normalisation a run was trained with, from its config.toml text (what
