@@ -13,6 +13,7 @@
 #include "sim/simulator.h"
 #include "slam/degeneracy_source.h"
 #include "slam/particle_filter.h"
+#include "tools/agent-eval/seed_summary.h"
 #include "tools/eval/ate_metric.h"
 #include "tools/eval/detection_metric.h"
 
@@ -236,6 +237,9 @@ std::string FormatTables(const std::vector<MethodResult>& results) {
     }
     out += "\n";
   }
+  // Several seeds: the pooled view the targets are judged on (seed_summary.h says why).
+  const std::string over_seeds = FormatSeedSummary(SummariseOverSeeds(results));
+  if (!over_seeds.empty()) out += "\n" + over_seeds;
   return out;
 }
 

@@ -12,6 +12,7 @@
 
 #include "common/result.h"
 #include "nn/train/environment.h"
+#include "tools/agent-eval/method_result.h"
 
 namespace doa::agent_eval {
 
@@ -34,25 +35,11 @@ struct EvalOptions {
   bool progress = true;
 };
 
-struct MethodResult {
-  std::string scenario;
-  std::uint64_t seed = 0;
-  std::string method;
-  double ate_rmse_m = 0.0;
-  double max_x_m = 0.0;
-  double max_y_m = 0.0;
-  double detection_ratio = 0.0;  // over the updates with a matched label
-  double mean_a = 0.0;
-  double degenerate_fraction = 0.0;  // of the updates
-  std::uint64_t updates = 0;
-  double fused_per_update = 0.0;  // particles that kept p_c, mean per update
-  double ms_per_update = 0.0;
-};
-
 Result<std::vector<MethodResult>> RunEvaluation(const EvalOptions& options);
 
 // Markdown: one table per seed with the methods as column groups, then the reductions
-// relative to `off`; and a CSV with one row per result.
+// relative to `off`, then (several seeds) the summary over seeds (seed_summary.h); and a CSV
+// with one row per result.
 std::string FormatTables(const std::vector<MethodResult>& results);
 std::string FormatCsv(const std::vector<MethodResult>& results);
 

@@ -1,0 +1,24 @@
+// One method's result on one scenario and simulator seed (doa-agent-eval's table row).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace doa::agent_eval {
+
+struct MethodResult {
+  std::string scenario;
+  std::uint64_t seed = 0;
+  std::string method;
+  double ate_rmse_m = 0.0;
+  double max_x_m = 0.0;
+  double max_y_m = 0.0;
+  double detection_ratio = 0.0;  // over the updates with a matched label
+  double mean_a = 0.0;
+  double degenerate_fraction = 0.0;  // of the updates
+  std::uint64_t updates = 0;
+  double fused_per_update = 0.0;  // particles that kept p_c, mean per update
+  double ms_per_update = 0.0;
+};
+
+}  // namespace doa::agent_eval
