@@ -180,12 +180,8 @@ std::string FormatTables(const std::vector<MethodResult>& results) {
     const std::pair<std::string, std::uint64_t> k{r.scenario, r.seed};
     if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
   }
-  auto find = [&](const std::pair<std::string, std::uint64_t>& k,
-                  const std::string& m) -> const MethodResult* {
-    for (const MethodResult& r : results) {
-      if (r.scenario == k.first && r.seed == k.second && r.method == m) return &r;
-    }
-    return nullptr;
+  auto find = [&](const std::pair<std::string, std::uint64_t>& k, const std::string& m) {
+    return FindResult(results, k.first, k.second, m);
   };
   std::string out =
       "ATE RMSE / max |x| / max |y| in metres (shared start); detection = success "

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace doa::agent_eval {
 
@@ -20,5 +21,15 @@ struct MethodResult {
   double fused_per_update = 0.0;  // particles that kept p_c, mean per update
   double ms_per_update = 0.0;
 };
+
+// The result of `method` on (scenario, seed), or nullptr.
+inline const MethodResult* FindResult(const std::vector<MethodResult>& results,
+                                      const std::string& scenario, std::uint64_t seed,
+                                      const std::string& method) {
+  for (const MethodResult& r : results) {
+    if (r.scenario == scenario && r.seed == seed && r.method == method) return &r;
+  }
+  return nullptr;
+}
 
 }  // namespace doa::agent_eval

@@ -6,18 +6,6 @@
 
 namespace doa::agent_eval {
 
-namespace {
-
-const MethodResult* Find(const std::vector<MethodResult>& results, const std::string& scenario,
-                         std::uint64_t seed, const std::string& method) {
-  for (const MethodResult& r : results) {
-    if (r.scenario == scenario && r.seed == seed && r.method == method) return &r;
-  }
-  return nullptr;
-}
-
-}  // namespace
-
 std::vector<SeedSummary> SummariseOverSeeds(const std::vector<MethodResult>& results) {
   std::vector<std::pair<std::string, std::string>> keys;  // (scenario, method)
   for (const MethodResult& r : results) {
@@ -33,7 +21,7 @@ std::vector<SeedSummary> SummariseOverSeeds(const std::vector<MethodResult>& res
     double sum_ate = 0.0, sum_off = 0.0, sum_detection = 0.0;
     for (const MethodResult& r : results) {
       if (r.scenario != scenario || r.method != method) continue;
-      const MethodResult* off = Find(results, scenario, r.seed, "off");
+      const MethodResult* off = FindResult(results, scenario, r.seed, "off");
       if (off == nullptr || off->ate_rmse_m <= 0.0) continue;
       const double change = 100.0 * (r.ate_rmse_m / off->ate_rmse_m - 1.0);
       row.min_change_percent = row.seeds == 0 ? change : std::min(row.min_change_percent, change);
