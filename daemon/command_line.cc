@@ -10,10 +10,10 @@ namespace doa::daemon {
 
 std::string Usage() {
   return fmt::format(
-      "usage: doa-slamd [--config FILE] [--out DIR] [--socket PATH] [--no-realtime]\n"
-      "       doa-slamd --replay DIR --out DIR [--as-fast-as-possible | --speed X] [--config "
+      "Usage: doa-slamd [--config FILE] [--out DIR] [--socket PATH] [--no-realtime]\n"
+      "  or:  doa-slamd --replay DIR --out DIR [--as-fast-as-possible | --speed X] [--config "
       "FILE]\n"
-      "       doa-slamd --check-config FILE\n"
+      "  or:  doa-slamd --check-config FILE\n"
       "\n"
       "2D lidar SLAM daemon: M10P lidar + AgileX CAN odometry -> particle filter with the DOA\n"
       "degeneracy factor -> pose stream, status and map (daemon/README.md).\n"
@@ -23,7 +23,8 @@ std::string Usage() {
       "  --replay DIR          play a replay folder (docs/replay-format.md) through the same\n"
       "                        parsers: m10p.bin paced by m10p.index, odom.candump; no --config\n"
       "                        needed (meta.txt gives the sensor set-up)\n"
-      "  --as-fast-as-possible with --replay: no pacing and no drops (deterministic)\n"
+      "  --as-fast-as-possible\n"
+      "                        with --replay: no pacing and no drops (deterministic)\n"
       "  --speed X             with --replay: pace at X times real time (default 1)\n"
       "  --out DIR             where map.yaml, trajectory.tum, status.log and the socket go\n"
       "                        (replaces [output] state_dir; required with --replay)\n"

@@ -19,7 +19,7 @@ constexpr int kSaveTimeoutMs = 60000;  // rendering and writing a large map take
 
 int Usage(FILE* out) {
   std::fprintf(out,
-               "usage: doa-slamctl [--socket PATH] COMMAND\n"
+               "Usage: doa-slamctl [--socket PATH] COMMAND\n"
                "  pose            the latest pose (map frame): kind, stamp, x, y, yaw, quality\n"
                "  status          health: input rates and ages, drops, errors, factor a, Neff\n"
                "  save-map PATH   the daemon writes PATH.pgm + PATH.yaml (atomically)\n"
