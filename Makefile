@@ -11,7 +11,7 @@ export CCACHE_BASEDIR := $(CURDIR)
 export CCACHE_NOHASHDIR := true
 
 .PHONY: help deps demo test test-native test-aarch64 test-fuzz test-board board-budgets test-asan test-tsan \
-        test-sanitizers build cross bench fuzz format format-check tidy package train clean
+        test-sanitizers test-package build cross bench fuzz format format-check tidy package train clean
 
 help:
 	@echo "make demo          install deps, build, run the demo (simulated corridor + office, ATE table)"
@@ -23,7 +23,7 @@ help:
 	@echo "make fuzz          run every fuzzer longer (FUZZ_SECONDS=$(FUZZ_SECONDS) each by default x10)"
 	@echo "make format        clang-format the tree;  make format-check: fail on unformatted files"
 	@echo "make tidy          clang-tidy over the native build"
-	@echo "make package       .deb for arm64 (cross) and amd64 under build/packages"
+	@echo "make package       .deb for arm64 (cross) and amd64 under build/packages, lintian, install check"
 	@echo "make train         retrain the DOA agent with PPO and export nn/models/"
 
 deps:
@@ -56,6 +56,7 @@ test: deps
 	@$(STAGE) test-fuzz $(MAKE) --no-print-directory test-fuzz
 	@if [ -x tests/board/run-board-test ]; then \
 	  $(STAGE) test-board $(MAKE) --no-print-directory test-board; fi
+	@$(STAGE) test-package $(MAKE) --no-print-directory test-package
 	@./toolchain/test-summary build/release build/aarch64
 
 test-native:
@@ -115,7 +116,13 @@ tidy: build-release
 	@run-clang-tidy -quiet -p build/release $(filter %.cc,$(SOURCES)) > build/tidy.log 2>&1; \
 	  status=$$?; grep -E 'warning:|error:' build/tidy.log | sort -u | head -50; exit $$status
 
+# Both .deb (+ -dbgsym .ddeb) under build/packages, each lintian-clean; `make package` then
+# installs the arm64 one in a Debian arm64 root (debootstrap'ed once into build/debroot-arm64).
 package: deps
+	@./toolchain/make-packages
+	@./tests/daemon/check-deb-install build/packages/doa-slamd_*_arm64.deb
+
+test-package:
 	@./toolchain/make-packages
 
 train: build
