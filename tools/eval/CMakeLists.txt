@@ -4,4 +4,4 @@ doa_library(NAME doa_eval_metrics SOURCES relations_metric.cc DEPS fmt::fmt PUBL
 doa_library(NAME doa_eval_sim SOURCES ate_metric.cc detection_metric.cc PUBLIC_DEPS doa::common
   DEPS doa::sim)
 doa_executable(NAME doa-eval SOURCES main.cc relations.cc ate.cc detection.cc
-  DEPS doa::eval_metrics doa::eval_sim doa::sim doa::common)
+  DEPS doa::eval_metrics doa::eval_sim doa::sim doa::common doa::command_line)

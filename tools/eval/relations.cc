@@ -1,8 +1,9 @@
-// doa-eval relations --traj FILE.tum --relations FILE
+// doa-eval relations --traj FILE.tum --relations FILE [--max-dt-s X] [--min-matched F]
 #include <cstdio>
-#include <cstring>
 #include <string>
+#include <vector>
 
+#include "common/command_line.h"
 #include "common/tum_trajectory.h"
 #include "tools/eval/relations_metric.h"
 #include "tools/eval/subcommands.h"
@@ -12,23 +13,26 @@ namespace doa::eval {
 int RunRelations(int argc, char** argv) {
   std::string traj_path;
   std::string relations_path;
-  for (int i = 0; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--help") == 0) {
-      std::puts("usage: doa-eval relations --traj FILE.tum --relations FILE");
-      return 0;
-    }
-    if (i + 1 < argc && std::strcmp(argv[i], "--traj") == 0) {
-      traj_path = argv[++i];
-    } else if (i + 1 < argc && std::strcmp(argv[i], "--relations") == 0) {
-      relations_path = argv[++i];
-    } else {
-      std::fprintf(stderr, "doa-eval relations: unknown or incomplete option '%s'\n", argv[i]);
-      return 2;
-    }
-  }
-  if (traj_path.empty() || relations_path.empty()) {
-    std::fputs("doa-eval relations: --traj and --relations are required\n", stderr);
-    return 2;
+  RelationsOptions options;
+  double min_matched = 0.95;
+  CLI::App app{
+      "The relations metric (Kümmerle et al. 2009) of a TUM trajectory against a "
+      ".relations file; exits 1 when too few relations find their poses.",
+      "doa-eval relations"};
+  app.add_option("--traj", traj_path, "the trajectory, TUM format")->required();
+  app.add_option("--relations", relations_path, "the relations file")->required();
+  app.add_option("--max-dt-s", options.max_stamp_difference_s,
+                 "a relation stamp matches the nearest pose within this many seconds")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
+  app.add_option("--min-matched", min_matched,
+                 "fraction of the relations that must match, else exit code 1")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  std::vector<const char*> args = {"doa-eval relations"};
+  for (int i = 0; i < argc; ++i) args.push_back(argv[i]);
+  if (std::optional<int> code = cli::Parse(app, static_cast<int>(args.size()), args.data())) {
+    return *code;
   }
   auto trajectory = ReadTumFile(traj_path);
   if (!trajectory.ok()) {
@@ -40,15 +44,25 @@ int RunRelations(int argc, char** argv) {
     std::fprintf(stderr, "doa-eval relations: %s\n", relations.error().message.c_str());
     return 1;
   }
-  const RelationsResult r = EvaluateRelations(trajectory.value(), relations.value());
+  const RelationsResult r = EvaluateRelations(trajectory.value(), relations.value(), options);
+  const std::size_t total = r.relations + r.unmatched;
+  const double matched =
+      total > 0 ? static_cast<double>(r.relations) / static_cast<double>(total) : 0.0;
   std::printf("trans_sq_mean_m2=%.6f rot_sq_mean_deg2=%.6f\n", r.trans_sq_mean_m2,
               r.rot_sq_mean_deg2);
   std::printf(
-      "relations=%zu unmatched=%zu trans_abs_mean_m=%.4f trans_abs_std_m=%.4f "
-      "rot_abs_mean_deg=%.4f rot_abs_std_deg=%.4f\n",
-      r.relations, r.unmatched, r.trans_abs_mean_m, r.trans_abs_std_m, r.rot_abs_mean_deg,
+      "relations=%zu unmatched=%zu matched_fraction=%.4f trans_abs_mean_m=%.4f "
+      "trans_abs_std_m=%.4f rot_abs_mean_deg=%.4f rot_abs_std_deg=%.4f\n",
+      r.relations, r.unmatched, matched, r.trans_abs_mean_m, r.trans_abs_std_m, r.rot_abs_mean_deg,
       r.rot_abs_std_deg);
-  return r.relations > 0 ? 0 : 1;
+  if (total == 0 || matched < min_matched) {
+    std::fprintf(stderr,
+                 "doa-eval relations: only %zu of %zu relations matched a pose within %g s "
+                 "(need %.0f %%): the figures above do not measure this trajectory\n",
+                 r.relations, total, options.max_stamp_difference_s, 100.0 * min_matched);
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace doa::eval

@@ -2,8 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 #include <sstream>
 #include <unordered_map>
@@ -65,21 +67,40 @@ Result<std::vector<Relation>> ReadRelationsFile(const std::string& path) {
 }
 
 RelationsResult EvaluateRelations(const Trajectory& trajectory,
-                                  const std::vector<Relation>& relations) {
-  std::unordered_map<std::int64_t, Pose2D> by_stamp;
+                                  const std::vector<Relation>& relations,
+                                  const RelationsOptions& options) {
+  // Poses sorted by stamp (µs); a stamp is matched to the nearest one within the tolerance.
+  std::vector<std::pair<std::int64_t, Pose2D>> by_stamp;
   by_stamp.reserve(trajectory.size());
-  for (const StampedPose& p : trajectory) by_stamp.emplace(ToMicroseconds(p.stamp_s), p.pose);
+  for (const StampedPose& p : trajectory) by_stamp.emplace_back(ToMicroseconds(p.stamp_s), p.pose);
+  std::stable_sort(by_stamp.begin(), by_stamp.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  const std::int64_t tolerance_us = std::llround(options.max_stamp_difference_s * 1e6);
+  auto nearest = [&](std::int64_t t_us) -> const Pose2D* {
+    auto it = std::lower_bound(by_stamp.begin(), by_stamp.end(), t_us,
+                               [](const auto& p, std::int64_t t) { return p.first < t; });
+    const Pose2D* best = nullptr;
+    std::int64_t best_dt = tolerance_us + 1;
+    if (it != by_stamp.end() && it->first - t_us < best_dt) {
+      best_dt = it->first - t_us;
+      best = &it->second;
+    }
+    if (it != by_stamp.begin() && t_us - std::prev(it)->first < best_dt) {
+      best = &std::prev(it)->second;
+    }
+    return best;
+  };
   MeanStd trans;
   MeanStd rot;
   RelationsResult result;
   for (const Relation& r : relations) {
-    const auto a = by_stamp.find(r.t1_us);
-    const auto b = by_stamp.find(r.t2_us);
-    if (a == by_stamp.end() || b == by_stamp.end()) {
+    const Pose2D* a = nearest(r.t1_us);
+    const Pose2D* b = nearest(r.t2_us);
+    if (a == nullptr || b == nullptr) {
       ++result.unmatched;
       continue;
     }
-    const Pose2D estimated = Between(a->second, b->second);
+    const Pose2D estimated = Between(*a, *b);
     const Pose2D error = Between(r.delta, estimated);
     trans.Add(std::hypot(error.x_m, error.y_m));
     rot.Add(std::abs(error.yaw_rad) * 180.0 / std::numbers::pi);

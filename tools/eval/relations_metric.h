@@ -1,7 +1,10 @@
 // The relations metric of Kümmerle et al., "On measuring the accuracy of SLAM algorithms",
 // Autonomous Robots 27(4), 2009: for each ground-truth relation (t1, t2, δ*) the estimated
 // relative pose δ = p(t1)⁻¹ ⊕ p(t2) is compared as e = δ*⁻¹ ⊕ δ; we report mean and standard
-// deviation of |translation(e)| and |rotation(e)|. Poses are looked up by exact stamp (µs).
+// deviation of |translation(e)| and |rotation(e)|. Each relation stamp is matched to the
+// trajectory pose nearest in time within a tolerance (relations files carry stamps rounded to
+// 5 or 6 decimals, a TUM file to its own precision): a relation with either end unmatched is
+// counted, not evaluated.
 #pragma once
 
 #include <cstdint>
@@ -26,7 +29,7 @@ Result<std::vector<Relation>> ReadRelationsFile(const std::string& path);
 
 struct RelationsResult {
   std::size_t relations = 0;  // evaluated
-  std::size_t unmatched = 0;  // a stamp had no pose in the trajectory
+  std::size_t unmatched = 0;  // a stamp had no pose within the tolerance
   double trans_abs_mean_m = 0.0;
   double trans_abs_std_m = 0.0;
   double rot_abs_mean_deg = 0.0;
@@ -35,7 +38,12 @@ struct RelationsResult {
   double rot_sq_mean_deg2 = 0.0;
 };
 
+struct RelationsOptions {
+  double max_stamp_difference_s = 1e-3;
+};
+
 RelationsResult EvaluateRelations(const Trajectory& trajectory,
-                                  const std::vector<Relation>& relations);
+                                  const std::vector<Relation>& relations,
+                                  const RelationsOptions& options = {});
 
 }  // namespace doa::eval
