@@ -8,6 +8,7 @@
 
 #include "common/result.h"
 #include "slam/filter_config.h"
+#include "slam/operating_point.h"
 
 namespace doa::daemon {
 
@@ -134,9 +135,10 @@ struct DaemonConfig {
   OdometryConfig odometry;
   SyncConfig sync;
   QueueConfig queues;
-  // [slam], [slam.motion], [slam.matcher], [slam.laser]: read by slam/filter_config_toml.h, so
-  // the same file also configures doa-offline --config.
-  slam::FilterConfig filter;
+  // [slam], [slam.motion], [slam.matcher], [slam.beams], [slam.laser]: read by
+  // slam/filter_config_toml.h, so the same file also configures doa-offline --config. Defaults:
+  // the operating point (slam/operating_point.h), what the shipped file states.
+  slam::FilterConfig filter = slam::OperatingPoint();
   DoaConfig doa;
   OutputConfig output;
   RealtimeConfig realtime;

@@ -1,11 +1,13 @@
 doa_library(NAME doa_slam
-  SOURCES cloud_statistics.cc degeneracy_source.cc filter_config.cc fusion.cc map_export.cc
-          occupancy_grid.cc
-          particle_filter.cc resampling.cc scan_matcher.cc scan_registration.cc
-          trajectory_tree.cc worker_pool.cc
+  SOURCES beam_selection.cc cloud_statistics.cc degeneracy_source.cc filter_config.cc fusion.cc
+          map_export.cc occupancy_grid.cc
+          particle_filter.cc resampling.cc scan_information.cc scan_matcher.cc
+          scan_registration.cc trajectory_tree.cc worker_pool.cc
   DEPS fmt::fmt ZLIB::ZLIB
   PUBLIC_DEPS doa::common Eigen3::Eigen Threads::Threads)
 
-# TOML loading of FilterConfig, separate so the filter itself does not depend on toml++.
-doa_library(NAME doa_slam_toml SOURCES filter_config_toml.cc DEPS fmt::fmt PkgConfig::TOMLPLUSPLUS
+# TOML loading of FilterConfig, separate so the filter itself does not depend on toml++; and the
+# robot's operating point (config/doa-slamd.toml).
+doa_library(NAME doa_slam_toml SOURCES filter_config_toml.cc operating_point.cc
+  DEPS fmt::fmt PkgConfig::TOMLPLUSPLUS
   PUBLIC_DEPS doa::slam)

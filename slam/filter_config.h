@@ -17,6 +17,9 @@ enum class FusionMode : std::uint8_t {
   // The covariance-weighted form: Σ_c⁻¹ = (1−a)Σ_z⁻¹ + aΣ_u⁻¹,
   // g_c = Σ_c((1−a)Σ_z⁻¹g_z + aΣ_u⁻¹g_u); every p_z pose is translated by g_c − g_z.
   kCovarianceWeighted,
+  // Per particle, along the direction the scan constrains least only (slam/scan_information.h):
+  // p_c = p_z + a·e·eᵀ(p_u − p_z), heading from p_z (slam/fusion.h says why).
+  kDegenerateDirection,
 };
 
 struct MotionNoise {
@@ -35,7 +38,6 @@ struct MatcherConfig {
   double lsigma = 0.075;       // likelihood: −d²/lsigma per matched beam
   int lskip = 0;               // GMapping's lskip: use every (lskip+1)-th beam
   double minimum_score = 0.0;  // a match not above this keeps the motion-model pose
-  int beam_step = 1;           // our decimation on top of lskip (1 = every beam)
   double free_cell_ratio = 1.4142135623730951;  // free-check distance back along the beam, cells
   // The free-cell check itself (GMapping's code computes the cell's offset through world2map of
   // a difference vector, which lands outside the map, so in practice its check always passes;
@@ -48,6 +50,25 @@ struct MatcherConfig {
   double hessian_step_rad = 0.01;
 };
 
+// Which beams each part of an update uses (slam/beam_selection.h). The defaults are GMapping's:
+// every beam everywhere.
+struct BeamSelectionConfig {
+  // At most one matched beam per endpoint cell of this size (laser frame), m; 0: no dedupe.
+  double one_per_cell_m = 0.0;
+  // Cap on the matched beams after that, by normal-space sampling; 0: no cap.
+  int match_beams = 0;
+  // The hill climbing's first `coarse_refinements` step sizes use every coarse_stride-th
+  // matched beam (1: no coarse phase).
+  int coarse_stride = 1;
+  int coarse_refinements = 2;
+  // The likelihood (the weights) over the matched beams instead of every beam (lskip only).
+  bool likelihood_on_match_beams = false;
+  // Free space: trace each ray only from where the traced rays around it are more than a cell
+  // apart, so a cell near the sensor is crossed once or twice per scan instead of once per beam;
+  // hits are registered for every beam (slam/scan_registration.h).
+  bool thin_rays = false;
+};
+
 struct FilterConfig {
   int particles = 30;
   double delta_m = 0.05;  // cell size
@@ -58,9 +79,7 @@ struct FilterConfig {
   // A no-return beam (kNoReturnRange) clears free space up to max_urange when true (GMapping's
   // "readings at max range register only free space"); ignored when false.
   bool no_return_clears = true;
-  // Decimation of the beams traced into the map (1 = every beam). Hits are always registered
-  // for every traced beam.
-  int register_beam_step = 1;
+  BeamSelectionConfig beams;
 
   double linear_update_m = 1.0;
   double angular_update_rad = 0.5;

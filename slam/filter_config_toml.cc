@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <fstream>
+#include <optional>
 #include <sstream>
+
+#include "slam/fusion.h"
 
 namespace doa::slam {
 
@@ -66,6 +69,14 @@ struct Binder {
   }
 };
 
+// A TOML float: the shortest text that reads back to the same double, always with a decimal
+// point or exponent (so that "1" stays a float key's value, not an integer).
+std::string Float(double v) {
+  std::string text = fmt::format("{}", v);
+  if (text.find_first_of(".eEn") == std::string::npos) text += ".0";
+  return text;
+}
+
 const toml::table& SubTable(const toml::table& parent, const char* key) {
   static const toml::table kEmpty;
   const toml::table* t = parent[key].as_table();
@@ -93,7 +104,6 @@ Status ApplyFilterConfigToml(std::string_view toml_text, std::string_view source
   top.Bind("max_range_m", c.max_range_m);
   top.Bind("max_urange_m", c.max_urange_m);
   top.Bind("no_return_clears", c.no_return_clears);
-  top.Bind("register_beam_step", c.register_beam_step);
   top.Bind("linear_update_m", c.linear_update_m);
   top.Bind("angular_update_rad", c.angular_update_rad);
   top.Bind("temporal_update_s", c.temporal_update_s);
@@ -107,15 +117,14 @@ Status ApplyFilterConfigToml(std::string_view toml_text, std::string_view source
   top.known.emplace_back("fusion");
   if (const toml::node* fusion = slam.get("fusion"); fusion != nullptr && top.status.ok()) {
     const auto v = fusion->value_exact<std::string>();
-    if (v && *v == "centroid") {
-      c.fusion = FusionMode::kCentroidShift;
-    } else if (v && *v == "covariance") {
-      c.fusion = FusionMode::kCovarianceWeighted;
-    } else {
-      return Error{fmt::format("{}: slam.fusion must be \"centroid\" or \"covariance\"", source)};
+    const std::optional<FusionMode> mode = v ? ParseFusionMode(*v) : std::nullopt;
+    if (!mode) {
+      return Error{fmt::format(
+          "{}: slam.fusion must be \"centroid\", \"covariance\" or \"directional\"", source)};
     }
+    c.fusion = *mode;
   }
-  top.RejectUnknown({"motion", "matcher", "laser"});
+  top.RejectUnknown({"motion", "matcher", "laser", "beams"});
   if (!top.status.ok()) return top.status;
 
   Binder motion{SubTable(slam, "motion"), "slam.motion.", source};
@@ -136,7 +145,6 @@ Status ApplyFilterConfigToml(std::string_view toml_text, std::string_view source
   matcher.Bind("lsigma", m.lsigma);
   matcher.Bind("lskip", m.lskip);
   matcher.Bind("minimum_score", m.minimum_score);
-  matcher.Bind("beam_step", m.beam_step);
   matcher.Bind("free_cell_ratio", m.free_cell_ratio);
   matcher.Bind("free_cell_check", m.free_cell_check);
   matcher.Bind("compute_hessian", m.compute_hessian);
@@ -144,6 +152,16 @@ Status ApplyFilterConfigToml(std::string_view toml_text, std::string_view source
   matcher.Bind("hessian_step_rad", m.hessian_step_rad);
   matcher.RejectUnknown({});
   if (!matcher.status.ok()) return matcher.status;
+
+  Binder beams{SubTable(slam, "beams"), "slam.beams.", source};
+  beams.Bind("one_per_cell_m", c.beams.one_per_cell_m);
+  beams.Bind("match_beams", c.beams.match_beams);
+  beams.Bind("coarse_stride", c.beams.coarse_stride);
+  beams.Bind("coarse_refinements", c.beams.coarse_refinements);
+  beams.Bind("likelihood_on_match_beams", c.beams.likelihood_on_match_beams);
+  beams.Bind("thin_rays", c.beams.thin_rays);
+  beams.RejectUnknown({});
+  if (!beams.status.ok()) return beams.status;
 
   Binder laser{SubTable(slam, "laser"), "slam.laser.", source};
   laser.Bind("mount_x_m", c.laser_mount.x_m);
@@ -157,6 +175,37 @@ Status ApplyFilterConfigToml(std::string_view toml_text, std::string_view source
   }
   config = c;
   return Status::Ok();
+}
+
+std::string FormatFilterConfigToml(const FilterConfig& c) {
+  const MatcherConfig& m = c.matcher;
+  const BeamSelectionConfig& b = c.beams;
+  // {} of fmt prints the shortest representation that reads back to the same double.
+  return fmt::format(
+      "[slam]\nparticles = {}\ndelta_m = {}\nmax_range_m = {}\nmax_urange_m = {}\n"
+      "no_return_clears = {}\nlinear_update_m = {}\nangular_update_rad = {}\n"
+      "temporal_update_s = {}\nresample_threshold = {}\nogain = {}\nfusion = \"{}\"\n"
+      "fusion_covariance_floor_m2 = {}\nfusion_score_tolerance = {}\ntemper_likelihood = {}\n"
+      "worker_threads = {}\nkeep_trajectory = {}\n"
+      "\n[slam.motion]\nsrr = {}\nsrt = {}\nstr = {}\nstt = {}\n"
+      "\n[slam.matcher]\nsigma = {}\nkernel_size = {}\nlstep_m = {}\nastep_rad = {}\n"
+      "iterations = {}\nlsigma = {}\nlskip = {}\nminimum_score = {}\nfree_cell_ratio = {}\n"
+      "free_cell_check = {}\ncompute_hessian = {}\nhessian_step_m = {}\nhessian_step_rad = {}\n"
+      "\n[slam.beams]\none_per_cell_m = {}\nmatch_beams = {}\ncoarse_stride = {}\n"
+      "coarse_refinements = {}\nlikelihood_on_match_beams = {}\nthin_rays = {}\n"
+      "\n[slam.laser]\nmount_x_m = {}\nmount_y_m = {}\nmount_yaw_rad = {}\n",
+      c.particles, Float(c.delta_m), Float(c.max_range_m), Float(c.max_urange_m),
+      c.no_return_clears, Float(c.linear_update_m), Float(c.angular_update_rad),
+      Float(c.temporal_update_s), Float(c.resample_threshold), Float(c.ogain),
+      FusionModeName(c.fusion), Float(c.fusion_covariance_floor_m2),
+      Float(c.fusion_score_tolerance), c.temper_likelihood, c.worker_threads, c.keep_trajectory,
+      Float(c.motion.srr), Float(c.motion.srt), Float(c.motion.str), Float(c.motion.stt),
+      Float(m.sigma), m.kernel_size, Float(m.lstep_m), Float(m.astep_rad), m.iterations,
+      Float(m.lsigma), m.lskip, Float(m.minimum_score), Float(m.free_cell_ratio), m.free_cell_check,
+      m.compute_hessian, Float(m.hessian_step_m), Float(m.hessian_step_rad),
+      Float(b.one_per_cell_m), b.match_beams, b.coarse_stride, b.coarse_refinements,
+      b.likelihood_on_match_beams, b.thin_rays, Float(c.laser_mount.x_m), Float(c.laser_mount.y_m),
+      Float(c.laser_mount.yaw_rad));
 }
 
 Status LoadFilterConfigFile(const std::string& path, FilterConfig& config) {

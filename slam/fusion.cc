@@ -1,6 +1,8 @@
 #include "slam/fusion.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
 
 namespace doa::slam {
 
@@ -15,6 +17,48 @@ CloudCentroids ComputeCentroids(std::span<const ParticleRecord> particles) {
   c.g_u /= n;
   c.g_z /= n;
   return c;
+}
+
+std::string_view FusionModeName(FusionMode mode) {
+  switch (mode) {
+    case FusionMode::kCentroidShift:
+      return "centroid";
+    case FusionMode::kCovarianceWeighted:
+      return "covariance";
+    case FusionMode::kDegenerateDirection:
+      return "directional";
+  }
+  return "centroid";
+}
+
+std::optional<FusionMode> ParseFusionMode(std::string_view name) {
+  for (FusionMode m : {FusionMode::kCentroidShift, FusionMode::kCovarianceWeighted,
+                       FusionMode::kDegenerateDirection}) {
+    if (name == FusionModeName(m)) return m;
+  }
+  return std::nullopt;
+}
+
+double WeakAxisWeight(double a, double weak_ratio) {
+  if (!(a > 0.0)) return 0.0;
+  if (!(a < 1.0)) return 1.0;
+  const double r = std::clamp(weak_ratio, 0.0, 1.0);
+  return a / (a + (1.0 - a) * r);
+}
+
+Pose2D DirectionalFusedPose(double a, const ParticleRecord& particle,
+                            const ScanInformation& scan_information, double laser_yaw_offset_rad) {
+  const Eigen::Vector2d& weak_axis_laser = scan_information.weak_axis_laser;
+  const double w = WeakAxisWeight(a, scan_information.weak_ratio);
+  const Pose2D& z = particle.matched_pose;
+  const Pose2D& u = particle.motion_pose;
+  const double yaw = z.yaw_rad + laser_yaw_offset_rad;
+  const double c = std::cos(yaw);
+  const double s = std::sin(yaw);
+  const double ex = c * weak_axis_laser.x() - s * weak_axis_laser.y();
+  const double ey = s * weak_axis_laser.x() + c * weak_axis_laser.y();
+  const double along = w * (ex * (u.x_m - z.x_m) + ey * (u.y_m - z.y_m));
+  return {z.x_m + along * ex, z.y_m + along * ey, z.yaw_rad};
 }
 
 namespace {

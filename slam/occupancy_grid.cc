@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 
 namespace doa::slam {
 
@@ -178,8 +179,63 @@ void OccupancyGrid::AddVisitsAlongRay(int x0, int y0, int x1, int y1) {
   }
 }
 
+void OccupancyGrid::AddVisitsAlongSegment(double x0_m, double y0_m, double x1_m, double y1_m) {
+  int x = CellIndex(x0_m);
+  int y = CellIndex(y0_m);
+  const int end_x = CellIndex(x1_m);
+  const int end_y = CellIndex(y1_m);
+  // In cell units with cell boundaries at the integers: cell i spans [i − ½, i + ½)·delta.
+  const double u0 = x0_m * inv_delta_ + 0.5;
+  const double v0 = y0_m * inv_delta_ + 0.5;
+  const double du = (x1_m - x0_m) * inv_delta_;
+  const double dv = (y1_m - y0_m) * inv_delta_;
+  const int step_x = du > 0.0 ? 1 : -1;
+  const int step_y = dv > 0.0 ? 1 : -1;
+  constexpr double kNever = std::numeric_limits<double>::infinity();
+  // Parameter t ∈ [0, 1] along the segment of the next vertical / horizontal boundary.
+  double next_x = du != 0.0 ? (static_cast<double>(x + (step_x > 0 ? 1 : 0)) - u0) / du : kNever;
+  double next_y = dv != 0.0 ? (static_cast<double>(y + (step_y > 0 ? 1 : 0)) - v0) / dv : kNever;
+  const double step_tx = du != 0.0 ? std::abs(1.0 / du) : kNever;
+  const double step_ty = dv != 0.0 ? std::abs(1.0 / dv) : kNever;
+  // A 4-connected path from the first cell to the last has exactly this many steps; counting
+  // them also bounds the loop whatever the rounding.
+  int steps = std::abs(end_x - x) + std::abs(end_y - y);
+  int tile_x = x >> kTileShift;
+  int tile_y = y >> kTileShift;
+  Tile* tile = nullptr;
+  for (; steps > 0; --steps) {
+    if (tile == nullptr || (x >> kTileShift) != tile_x || (y >> kTileShift) != tile_y) {
+      tile_x = x >> kTileShift;
+      tile_y = y >> kTileShift;
+      tile = MutableTile(tile_x, tile_y);
+    }
+    Touch(tile->cells[LocalIndex(x, y)]);
+    if (next_x < next_y) {
+      x += step_x;
+      next_x += step_tx;
+    } else {
+      y += step_y;
+      next_y += step_ty;
+    }
+  }
+}
+
 void OccupancyGrid::AddHit(int ix, int iy, double x_m, double y_m) {
-  Cell& cell = MutableCell(ix, iy);
+  AddHitToCell(MutableCell(ix, iy), ix, iy, x_m, y_m);
+}
+
+void OccupancyGrid::HitWriter::Add(int ix, int iy, double x_m, double y_m) {
+  const int tx = ix >> kTileShift;
+  const int ty = iy >> kTileShift;
+  if (tile_ == nullptr || tx != tile_x_ || ty != tile_y_) {
+    tile_x_ = tx;
+    tile_y_ = ty;
+    tile_ = map_.MutableTile(tx, ty);  // stays this grid's own tile for the rest of the run
+  }
+  map_.AddHitToCell(tile_->cells[LocalIndex(ix, iy)], ix, iy, x_m, y_m);
+}
+
+void OccupancyGrid::AddHitToCell(Cell& cell, int ix, int iy, double x_m, double y_m) const {
   Touch(cell);
   ++cell.hits;
   // Running mean of the hit points (GMapping keeps their sum; an offset mean fits 16 bits).

@@ -144,7 +144,25 @@ class OccupancyGrid {
   // A visit for every cell of the Bresenham line from (x0, y0) to (x1, y1) except the last
   // (GMapping's gridLine minus its end point), fetching each tile once per run of cells in it.
   void AddVisitsAlongRay(int x0, int y0, int x1, int y1);
+  // A visit for every cell the segment from (x0_m, y0_m) to (x1_m, y1_m) passes through except
+  // the one holding its end (Amanatides & Woo's traversal, 4-connected): exact where the
+  // Bresenham line between cell centres can miss a cell by rounding both ends. The thinned rays
+  // of slam/scan_registration.h start between the sensor and the wall and need that.
+  void AddVisitsAlongSegment(double x0_m, double y0_m, double x1_m, double y1_m);
   void AddHit(int ix, int iy, double x_m, double y_m);
+  // AddHit for a run of hits in scan order: consecutive hits mostly fall in one tile, which is
+  // looked up (and made this grid's own) once per run instead of once per hit.
+  class HitWriter {
+   public:
+    explicit HitWriter(OccupancyGrid& map) : map_(map) {}
+    void Add(int ix, int iy, double x_m, double y_m);
+
+   private:
+    OccupancyGrid& map_;
+    int tile_x_ = 0;
+    int tile_y_ = 0;
+    Tile* tile_ = nullptr;
+  };
 
   // How many tiles this grid points at, and how many of them it shares with another grid.
   std::size_t TileCount() const;
@@ -165,6 +183,7 @@ class OccupancyGrid {
     return MutableTile(ix >> kTileShift, iy >> kTileShift)->cells[LocalIndex(ix, iy)];
   }
   Tile* MutableTile(int tx, int ty);
+  void AddHitToCell(Cell& cell, int ix, int iy, double x_m, double y_m) const;
   static void Touch(Cell& cell) {
     if (cell.visits == 0xFFFF) {
       // Halving both keeps the occupancy ratio; the mean stays as it is.

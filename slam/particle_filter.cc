@@ -5,10 +5,12 @@
 #include <vector>
 
 #include "common/monotonic_clock.h"
+#include "slam/beam_selection.h"
 #include "slam/fusion.h"
 #include "slam/motion_model.h"
 #include "slam/random.h"
 #include "slam/resampling.h"
+#include "slam/scan_information.h"
 #include "slam/scan_matcher.h"
 #include "slam/scan_registration.h"
 #include "slam/trajectory_tree.h"
@@ -45,6 +47,7 @@ struct ParticleFilter::Impl {
       scratch_maps.push_back(std::make_unique<OccupancyGrid>(tiles, c.delta_m));
     }
     records.resize(n);
+    window_caches.resize(n);
     likelihoods.resize(n);
     prior_weights.assign(n, 1.0 / static_cast<double>(n));
     weights.assign(n, 1.0 / static_cast<double>(n));
@@ -94,12 +97,14 @@ struct ParticleFilter::Impl {
   std::vector<Carried> scratch_particles;
 
   // Per-update buffers, sized once.
-  BeamSet match_beams;
-  BeamSet likelihood_beams;
+  SelectedBeams selected;  // match + coarse sets and the scan's information
+  BeamSelectionScratch selection_scratch;
+  BeamSet likelihood_beams;  // every beam (lskip only) unless beams.likelihood_on_match_beams
   RegistrationBeams registration_beams;
   RangeLimits limits;
   std::vector<ParticleRecord> records;
-  std::vector<double> likelihoods;  // at p_z, then at the chosen pose
+  std::vector<WindowCache> window_caches;  // one per particle: matching may run in parallel
+  std::vector<double> likelihoods;         // at the chosen pose
   std::vector<double> prior_weights;
   std::vector<double> weights;
   std::vector<double> log_weights;
@@ -132,8 +137,8 @@ void ParticleFilter::Impl::Initialise(const LaserScan& scan, const Pose2D& odome
     p.weight_sum = 0.0;
   }
   limits = ResolveRangeLimits(config, scan);
-  PrepareRegistrationBeams(scan, limits, config.no_return_clears, config.register_beam_step,
-                           registration_beams);
+  PrepareRegistrationBeams(scan, limits, config.no_return_clears, config.beams.thin_rays,
+                           config.delta_m, registration_beams);
   RegisterScan(*maps[0], registration_beams, Compose(odometry, config.laser_mount));
   for (std::size_t i = 0; i < particles.size(); ++i) {
     if (i > 0) *maps[i] = *maps[0];
@@ -176,12 +181,13 @@ bool ParticleFilter::Impl::AddReading(const LaserScan& scan, const Pose2D& odome
   }
 
   limits = ResolveRangeLimits(config, scan);
-  PrepareMatchBeams(scan, limits, config.delta_m, config.matcher.free_cell_ratio,
-                    (config.matcher.lskip + 1) * config.matcher.beam_step, match_beams);
-  PrepareMatchBeams(scan, limits, config.delta_m, config.matcher.free_cell_ratio,
-                    config.matcher.lskip + 1, likelihood_beams);
-  PrepareRegistrationBeams(scan, limits, config.no_return_clears, config.register_beam_step,
-                           registration_beams);
+  SelectBeams(scan, limits, config, selection_scratch, selected);
+  if (!config.beams.likelihood_on_match_beams) {
+    PrepareMatchBeams(scan, limits, config.delta_m, config.matcher.free_cell_ratio,
+                      config.matcher.lskip + 1, likelihood_beams);
+  }
+  PrepareRegistrationBeams(scan, limits, config.no_return_clears, config.beams.thin_rays,
+                           config.delta_m, registration_beams);
 
   const double prior = NormaliseLogWeights(
       [&] {
@@ -193,6 +199,7 @@ bool ParticleFilter::Impl::AddReading(const LaserScan& scan, const Pose2D& odome
   for (std::size_t i = 0; i < particles.size(); ++i) records[i].motion_pose = particles[i].pose;
   MatchAll();
 
+  for (const ParticleRecord& r : records) stats.match_evaluations += r.match_evaluations;
   const CloudCentroids centroids = ComputeCentroids(records);
   pending.stamp_ns = stamp;
   pending.update_index = stats.updates;
@@ -203,22 +210,28 @@ bool ParticleFilter::Impl::AddReading(const LaserScan& scan, const Pose2D& odome
   pending.prior_neff = prior;
   pending.g_u = centroids.g_u;
   pending.g_z = centroids.g_z;
-  pending.beams_used = match_beams.count;
+  pending.beams_used = selected.match.count;
+  pending.scan_information = selected.information;
   has_pending = true;
   return true;
 }
 
 void ParticleFilter::Impl::MatchAll() {
-  auto task = [this](std::size_t i) {
+  const BeamSet& match_beams = selected.match;
+  auto task = [this, &match_beams](std::size_t i) {
     ParticleRecord& r = records[i];
     const OccupancyGrid& map = *maps[i];
     Pose2D matched;
-    const double score = matcher.Optimize(map, match_beams, r.motion_pose, matched);
+    int evaluations = 0;
+    const double score = matcher.OptimizeCoarseToFine(
+        map, selected.coarse, match_beams,
+        config.beams.coarse_stride > 1 ? config.beams.coarse_refinements : 0, r.motion_pose,
+        matched, &evaluations, &window_caches[i]);
+    r.match_evaluations = static_cast<std::uint32_t>(evaluations);
     // GMapping: a match not above minimumScore keeps the odometry (motion-model) pose.
     r.match_failed = !(score > config.matcher.minimum_score);
     r.matched_pose = r.match_failed ? r.motion_pose : matched;
     r.match_score = r.match_failed ? matcher.Score(map, match_beams, r.matched_pose) : score;
-    likelihoods[i] = matcher.LikelihoodAndScore(map, likelihood_beams, r.matched_pose).likelihood;
     if (config.matcher.compute_hessian) {
       r.match_hessian = matcher.CostHessian(map, match_beams, r.matched_pose);
     }
@@ -244,34 +257,56 @@ UpdateOutcome ParticleFilter::Impl::Complete(double a) {
     // Paper Section III: p_c = p_z shifted by g_c − g_z; each particle keeps p_c unless it
     // scores clearly worse than p_z (same score function, same beams; the tolerance τ is
     // FilterConfig::fusion_score_tolerance, why it is not 0 is said there).
-    out.g_c =
-        FusedCentroid(config.fusion, a, records, centroids, config.fusion_covariance_floor_m2);
-    const Eigen::Vector2d shift = out.g_c - centroids.g_z;
+    const bool directional = config.fusion == FusionMode::kDegenerateDirection;
+    Eigen::Vector2d shift = Eigen::Vector2d::Zero();
+    if (!directional) {
+      out.g_c =
+          FusedCentroid(config.fusion, a, records, centroids, config.fusion_covariance_floor_m2);
+      shift = out.g_c - centroids.g_z;
+    }
     const double keep_ratio = 1.0 - config.fusion_score_tolerance;
     auto task = [&](std::size_t i) {
-      const Pose2D candidate{records[i].matched_pose.x_m + shift.x(),
-                             records[i].matched_pose.y_m + shift.y(),
-                             records[i].matched_pose.yaw_rad};
+      const Pose2D candidate =
+          directional
+              ? DirectionalFusedPose(a, records[i], pending.scan_information,
+                                     config.laser_mount.yaw_rad)
+              : Pose2D{records[i].matched_pose.x_m + shift.x(),
+                       records[i].matched_pose.y_m + shift.y(), records[i].matched_pose.yaw_rad};
       const OccupancyGrid& map = *maps[i];
-      const double score = matcher.Score(map, match_beams, candidate);
+      const double score = matcher.Score(map, selected.match, candidate);
       const bool keep_fused = config.fusion_score_tolerance > 0.0
                                   ? score >= keep_ratio * records[i].match_score
                                   : score > records[i].match_score;
       if (keep_fused) {
         chosen[i] = candidate;
         chosen_scores[i] = score;
-        likelihoods[i] = matcher.LikelihoodAndScore(map, likelihood_beams, candidate).likelihood;
       }
     };
     pool.Run(n, task);
+    Eigen::Vector2d chosen_sum = Eigen::Vector2d::Zero();
     for (std::size_t i = 0; i < n; ++i) {
       if (!(chosen[i] == records[i].matched_pose)) ++out.fused_chosen;
+      chosen_sum += Eigen::Vector2d(chosen[i].x_m, chosen[i].y_m);
     }
+    if (directional) out.g_c = chosen_sum / static_cast<double>(n);
   }
+
+  // The likelihood once per particle, at the pose it keeps (GMapping's likelihoodAndScore).
+  const BeamSet& weight_beams =
+      config.beams.likelihood_on_match_beams ? selected.match : likelihood_beams;
+  auto weigh = [&](std::size_t i) {
+    likelihoods[i] = matcher.LikelihoodAndScore(*maps[i], weight_beams, chosen[i]).likelihood;
+  };
+  pool.Run(n, weigh);
 
   // Weights (GMapping's scanMatch + updateTreeWeights): accumulate the likelihood, normalise;
   // tempered by (1 − a) (FilterConfig::temper_likelihood says why). a = 0 multiplies by 1.0.
-  const double likelihood_power = config.temper_likelihood ? 1.0 - a : 1.0;
+  // In the directional form the scan gives up w of its information along its weak axis only,
+  // and nothing across it, so the weights keep 1 − w (slam/fusion.h).
+  const double given_up = config.fusion == FusionMode::kDegenerateDirection
+                              ? WeakAxisWeight(a, pending.scan_information.weak_ratio)
+                              : a;
+  const double likelihood_power = config.temper_likelihood ? 1.0 - given_up : 1.0;
   double score_sum = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     Particle& p = particles[i];

@@ -38,7 +38,8 @@ struct FilterStats {
   std::uint64_t fused_chosen = 0;  // particle-updates that took the fused pose
   std::size_t tiles_in_use = 0;
   std::size_t tiles_allocated = 0;
-  std::uint64_t stamps_backwards = 0;  // readings stamped before the previous one
+  std::uint64_t stamps_backwards = 0;   // readings stamped before the previous one
+  std::uint64_t match_evaluations = 0;  // hill-climbing score evaluations, all particles
 };
 
 class ParticleFilter {

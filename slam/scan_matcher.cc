@@ -37,6 +37,53 @@ const ExpTable kExp;
 // ScoreIfAbove tests the bound every this many beams (a power of two), and keeps this margin
 // below the threshold so that the rounding of the remaining additions cannot matter.
 constexpr std::uint32_t kCutoffStride = 16;
+
+// Rounding to the nearest cell by truncation: endpoints lie within kRoundBiasInt cells of the
+// laser (1.6 km at 5 cm), so the biased value is positive.
+constexpr int kRoundBiasInt = 32768;
+constexpr float kRoundBias = 32768.5F;
+
+// Four unknown cells: a window row that lies in a tile nobody has written (the score kernel
+// reads four cells from a row start).
+const Cell kUnknownRow[4] = {};
+
+// The 3×3 window around cell (ihx, ihy) as three row pointers of four readable cells each
+// (slam/score_kernel.h): in place when the window lies in one tile (7 beams in 10 with 16-cell
+// tiles), row by row otherwise — a row in one tile read in place, a row across two tiles
+// gathered into `gather` (12 cells). rows[0] stays nullptr when the window's tile is unknown
+// (nothing to match there).
+void FindWindow(const OccupancyGrid& map, int ihx, int ihy, Cell* gather, const Cell* rows[3]) {
+  const int lx = ihx & kTileMask;
+  const int ly = ihy & kTileMask;
+  const bool row_in_tile = lx >= 1 && lx < kTileSize - 1;
+  if (row_in_tile && ly >= 1 && ly < kTileSize - 1) {
+    if (const Tile* tile = map.TileFor(ihx, ihy); tile != nullptr) {
+      const Cell* row = &tile->cells[OccupancyGrid::LocalIndex(ihx - 1, ihy)];
+      rows[0] = row - kTileSize;
+      rows[1] = row;
+      rows[2] = row + kTileSize;
+    }
+    return;
+  }
+  const int x0 = ihx - 1;
+  for (int r = 0; r < 3; ++r) {
+    const int y = ihy - 1 + r;
+    if (row_in_tile) {
+      const Tile* tile = map.TileFor(ihx, y);
+      rows[r] = tile != nullptr ? &tile->cells[OccupancyGrid::LocalIndex(x0, y)] : kUnknownRow;
+      continue;
+    }
+    Cell* row = gather + 4 * r;
+    const Tile* left = map.TileFor(x0, y);
+    const Tile* right = map.TileFor(x0 + 2, y);
+    for (int c = 0; c < 4; ++c) {
+      const int x = x0 + c;
+      const Tile* tile = (x >> kTileShift) == (x0 >> kTileShift) ? left : right;
+      row[c] = c < 3 && tile != nullptr ? tile->cells[OccupancyGrid::LocalIndex(x, y)] : Cell{};
+    }
+    rows[r] = row;
+  }
+}
 constexpr double kCutoffMargin = 1e-6;
 
 }  // namespace
@@ -69,6 +116,7 @@ void PrepareMatchBeams(const LaserScan& scan, const RangeLimits& limits, double 
     out.hit_y[k] = r * s;
     out.free_x[k] = (r - free_back_m) * c;
     out.free_y[k] = (r - free_back_m) * s;
+    out.SetHitCells(k, delta_m);
   }
 }
 
@@ -78,62 +126,107 @@ ScanMatcher::ScanMatcher(const MatcherConfig& config, const Pose2D& laser_mount)
       inv_sigma_(1.0 / config.sigma),
       inv_lsigma_(1.0 / config.lsigma) {}
 
+void WindowCache::Reset(const BeamSet* beams) {
+  set = beams != nullptr && beams->count <= kCapacity ? beams : nullptr;
+  if (set == nullptr) return;
+  for (std::uint32_t b = 0; b < set->count; ++b) {
+    for (Entry& e : entries[b]) e.cell_x = std::numeric_limits<std::int32_t>::min();
+    next_victim[b] = 0;
+  }
+}
+
 template <bool kWithLikelihood>
 ScoreAndLikelihood ScanMatcher::EvaluateKernel1(const OccupancyGrid& map, const BeamSet& beams,
-                                                const Pose2D& pose, double threshold) const {
+                                                const Pose2D& pose, double threshold,
+                                                WindowCache* cache) const {
+  if (cache != nullptr && !cache->Covers(&beams)) cache = nullptr;
   // GMapping's defaults (kernelSize 1, the free-cell check off): the 3×3 search is
-  // internal::NearestMeanD2 (NEON on aarch64), in cell units; the rest as in Evaluate below.
-  const Pose2D lp = Compose(pose, laser_mount_);
-  const double c = std::cos(lp.yaw_rad);
-  const double s = std::sin(lp.yaw_rad);
+  // internal::NearestD2 (NEON on aarch64), in cell units; the rest as in Evaluate below.
+  // The laser pose (heading not normalised: only its sine and cosine are used).
+  const double c0 = std::cos(pose.yaw_rad);
+  const double s0 = std::sin(pose.yaw_rad);
+  const double lx = pose.x_m + c0 * laser_mount_.x_m - s0 * laser_mount_.y_m;
+  const double ly = pose.y_m + s0 * laser_mount_.x_m + c0 * laser_mount_.y_m;
+  const double yaw = pose.yaw_rad + laser_mount_.yaw_rad;
+  const double c = laser_mount_.yaw_rad == 0.0 ? c0 : std::cos(yaw);
+  const double s = laser_mount_.yaw_rad == 0.0 ? s0 : std::sin(yaw);
   const double inv_delta = map.inv_delta();
+  // Cell units relative to the cell left-below the laser (cell i spans [i − ½, i + ½)).
+  const double ux = lx * inv_delta + 0.5;
+  const double uy = ly * inv_delta + 0.5;
+  const double floor_x = std::floor(ux);
+  const double floor_y = std::floor(uy);
+  const int origin_x = static_cast<int>(floor_x);
+  const int origin_y = static_cast<int>(floor_y);
+  const auto fx = static_cast<float>(ux - floor_x) - 0.5F;
+  const auto fy = static_cast<float>(uy - floor_y) - 0.5F;
+  const auto fc = static_cast<float>(c);
+  const auto fs = static_cast<float>(s);
   const double cell_area = map.delta_m() * map.delta_m();
   const double score_scale = cell_area * inv_sigma_;  // cells² → the exponent d²/σ
   const double likelihood_scale = cell_area * inv_lsigma_;
   const double no_hit = -0.5 * inv_lsigma_;
+  double score = 0.0;
+  double likelihood = 0.0;
+  std::uint32_t matched = 0;
+  Cell gather[12];  // a window across tiles, when there is no cache
   ScoreAndLikelihood result;
   for (std::uint32_t b = 0; b < beams.count; ++b) {
     if (!kWithLikelihood && (b & (kCutoffStride - 1)) == 0 &&
-        result.score + static_cast<double>(beams.count - b) <= threshold) {
+        score + static_cast<double>(beams.count - b) <= threshold) {
+      result.score = score;
+      result.matched = matched;
       result.complete = false;
       return result;
     }
-    const double hx = lp.x_m + c * beams.hit_x[b] - s * beams.hit_y[b];
-    const double hy = lp.y_m + s * beams.hit_x[b] + c * beams.hit_y[b];
-    const int ihx = map.CellIndex(hx);
-    const int ihy = map.CellIndex(hy);
-    const auto rx = static_cast<float>(hx * inv_delta - static_cast<double>(ihx));
-    const auto ry = static_cast<float>(hy * inv_delta - static_cast<double>(ihy));
-    const int lx = ihx & kTileMask;
-    const int ly = ihy & kTileMask;
+    // The endpoint in cells from the origin cell: float is exact enough within a scan's reach
+    // (a 25 m beam is 500 cells: 1.5 µm resolution), the cell index an integer add.
+    const float hx = fx + (fc * beams.cell_x[b] - fs * beams.cell_y[b]);
+    const float hy = fy + (fs * beams.cell_x[b] + fc * beams.cell_y[b]);
+    // Round to the nearest cell centre: truncation of a positive number is its floor.
+    const int gx = static_cast<int>(hx + kRoundBias) - kRoundBiasInt;
+    const int gy = static_cast<int>(hy + kRoundBias) - kRoundBiasInt;
+    const int ihx = origin_x + gx;
+    const int ihy = origin_y + gy;
+    const float rx = hx - static_cast<float>(gx);
+    const float ry = hy - static_cast<float>(gy);
     float d2 = internal::kNoMatchD2;
-    if (lx >= 1 && lx < kTileSize - 1 && ly >= 1 && ly < kTileSize - 1) {
-      // The window lies in one tile (7 beams in 8 with 16-cell tiles): read it in place.
-      if (const Tile* tile = map.TileFor(ihx, ihy); tile != nullptr) {
-        const Cell* row = &tile->cells[OccupancyGrid::LocalIndex(ihx - 1, ihy)];
-        const Cell* const rows[3] = {row - kTileSize, row, row + kTileSize};
-        d2 = internal::NearestMeanD2(rows, rx, ry);
+    if (cache != nullptr) {
+      std::array<WindowCache::Entry, WindowCache::kWays>& ways = cache->entries[b];
+      WindowCache::Entry* entry = nullptr;
+      for (WindowCache::Entry& e : ways) {
+        if (e.cell_x == ihx && e.cell_y == ihy) entry = &e;
       }
+      if (entry == nullptr) {
+        // A new cell for this beam: find and decode its window once, over the older way.
+        entry = &ways[cache->next_victim[b]];
+        cache->next_victim[b] =
+            static_cast<std::uint8_t>((cache->next_victim[b] + 1) % WindowCache::kWays);
+        entry->cell_x = ihx;
+        entry->cell_y = ihy;
+        const Cell* rows[3] = {nullptr, nullptr, nullptr};
+        FindWindow(map, ihx, ihy, cache->gather, rows);
+        entry->mapped = rows[0] != nullptr;
+        if (rows[0] != nullptr) internal::DecodeWindow(rows, entry->window);
+      }
+      if (entry->mapped) d2 = internal::NearestD2(entry->window, rx, ry);
     } else {
-      // The window straddles tiles: gather it (unknown cells outside the map).
-      Cell window[3][4] = {};
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          window[dy + 1][dx + 1] = map.At(ihx + dx, ihy + dy);
-        }
-      }
-      const Cell* const rows[3] = {window[0], window[1], window[2]};
-      d2 = internal::NearestMeanD2(rows, rx, ry);
+      const Cell* rows[3] = {nullptr, nullptr, nullptr};
+      FindWindow(map, ihx, ihy, gather, rows);
+      if (rows[0] != nullptr) d2 = internal::NearestMeanD2(rows, rx, ry);
     }
     const bool found = d2 < internal::kNoMatchD2;
     if (found) {
-      result.score += kExp.ExpOfNegative(static_cast<double>(d2) * score_scale);
-      ++result.matched;
+      score += kExp.ExpOfNegative(static_cast<double>(d2) * score_scale);
+      ++matched;
     }
     if constexpr (kWithLikelihood) {
-      result.likelihood += found ? -static_cast<double>(d2) * likelihood_scale : no_hit;
+      likelihood += found ? -static_cast<double>(d2) * likelihood_scale : no_hit;
     }
   }
+  result.score = score;
+  result.likelihood = likelihood;
+  result.matched = matched;
   return result;
 }
 
@@ -240,14 +333,16 @@ ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet
 
 template <bool kWithLikelihood>
 ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet& beams,
-                                         const Pose2D& pose, double threshold) const {
+                                         const Pose2D& pose, double threshold,
+                                         WindowCache* cache) const {
   if (config_.free_cell_check) {
     if (config_.kernel_size == 1)
       return Evaluate<kWithLikelihood, 1, true>(map, beams, pose, threshold);
     return Evaluate<kWithLikelihood, -1, true>(map, beams, pose, threshold);
   }
-  if (config_.kernel_size == 1)
-    return EvaluateKernel1<kWithLikelihood>(map, beams, pose, threshold);
+  // The fast kernel needs the beams in the map's cells (BeamSet::cell_m).
+  if (config_.kernel_size == 1 && beams.cell_m == map.delta_m())
+    return EvaluateKernel1<kWithLikelihood>(map, beams, pose, threshold, cache);
   return Evaluate<kWithLikelihood, -1, false>(map, beams, pose, threshold);
 }
 
@@ -258,7 +353,12 @@ double ScanMatcher::Score(const OccupancyGrid& map, const BeamSet& beams,
 
 double ScanMatcher::ScoreIfAbove(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose,
                                  double threshold) const {
-  const ScoreAndLikelihood r = Evaluate<false>(map, beams, pose, threshold - kCutoffMargin);
+  return ScoreIfAbove(map, beams, pose, threshold, nullptr);
+}
+
+double ScanMatcher::ScoreIfAbove(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose,
+                                 double threshold, WindowCache* cache) const {
+  const ScoreAndLikelihood r = Evaluate<false>(map, beams, pose, threshold - kCutoffMargin, cache);
   return r.complete ? r.score : -std::numeric_limits<double>::infinity();
 }
 
@@ -269,12 +369,22 @@ ScoreAndLikelihood ScanMatcher::LikelihoodAndScore(const OccupancyGrid& map, con
 
 double ScanMatcher::Optimize(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& initial,
                              Pose2D& best, int* evaluations) const {
+  return OptimizeCoarseToFine(map, beams, beams, 0, initial, best, evaluations);
+}
+
+double ScanMatcher::OptimizeCoarseToFine(const OccupancyGrid& map, const BeamSet& coarse,
+                                         const BeamSet& fine, int coarse_refinements,
+                                         const Pose2D& initial, Pose2D& best, int* evaluations,
+                                         WindowCache* cache) const {
   // GMapping's loop: each round tries all six moves from the current pose and takes the best;
   // a round without improvement halves both steps and counts a refinement. The search ends on
   // a round without improvement once `iterations` refinements have been made.
+  const BeamSet* beams = coarse_refinements > 0 && coarse.count > 0 ? &coarse : &fine;
+  if (cache != nullptr) cache->Reset(beams);
   double best_score = -1.0;
   Pose2D current = initial;
-  double current_score = Score(map, beams, current);
+  double current_score =
+      Evaluate<false>(map, *beams, current, -std::numeric_limits<double>::infinity(), cache).score;
   int count = 1;
   double ldelta = config_.lstep_m;
   double adelta = config_.astep_rad;
@@ -288,6 +398,15 @@ double ScanMatcher::Optimize(const OccupancyGrid& map, const BeamSet& beams, con
       ldelta *= 0.5;
       adelta *= 0.5;
       skip = -1;
+      if (beams != &fine && refinement >= coarse_refinements) {
+        // The fine steps: scores over the whole set from here on.
+        beams = &fine;
+        if (cache != nullptr) cache->Reset(beams);
+        current_score =
+            Evaluate<false>(map, fine, current, -std::numeric_limits<double>::infinity(), cache)
+                .score;
+        ++count;
+      }
     }
     best_score = current_score;
     Pose2D best_local = current;
@@ -304,7 +423,7 @@ double ScanMatcher::Optimize(const OccupancyGrid& map, const BeamSet& beams, con
       if (m == skip) continue;
       // Only a move scoring above current_score is taken: evaluations of the others may stop
       // early (ScoreIfAbove), which changes no decision.
-      const double score = ScoreIfAbove(map, beams, moves[m], current_score);
+      const double score = ScoreIfAbove(map, *beams, moves[m], current_score, cache);
       ++count;
       if (score > current_score) {
         current_score = score;
@@ -316,6 +435,10 @@ double ScanMatcher::Optimize(const OccupancyGrid& map, const BeamSet& beams, con
     skip = taken >= 0 ? (taken ^ 1) : -1;
     current = best_local;
   } while (current_score > best_score || refinement < config_.iterations);
+  if (beams != &fine) {
+    best_score = Score(map, fine, current);
+    ++count;
+  }
   current.yaw_rad = NormalizeAngleRad(current.yaw_rad);
   best = current;
   if (evaluations != nullptr) *evaluations = count;

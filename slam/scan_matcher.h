@@ -13,6 +13,7 @@
 #include "common/pose2d.h"
 #include "slam/filter_config.h"
 #include "slam/occupancy_grid.h"
+#include "slam/score_kernel.h"
 
 namespace doa::slam {
 
@@ -24,6 +25,16 @@ struct BeamSet {
   std::array<double, LaserScan::kMaxBeams> hit_y{};
   std::array<double, LaserScan::kMaxBeams> free_x{};
   std::array<double, LaserScan::kMaxBeams> free_y{};
+  // The hit points in cells of cell_m (the score's arithmetic, ScanMatcher): set by
+  // PrepareMatchBeams and the beam selection (SetHitCells).
+  double cell_m = 0.0;
+  std::array<float, LaserScan::kMaxBeams> cell_x{};
+  std::array<float, LaserScan::kMaxBeams> cell_y{};
+  void SetHitCells(std::uint32_t k, double cell_size_m) {
+    cell_m = cell_size_m;
+    cell_x[k] = static_cast<float>(hit_x[k] / cell_size_m);
+    cell_y[k] = static_cast<float>(hit_y[k] / cell_size_m);
+  }
 };
 
 // Usable range window resolved against the scan (slam_gmapping: maxRange = sensor max − 0.01,
@@ -37,6 +48,29 @@ RangeLimits ResolveRangeLimits(const FilterConfig& config, const LaserScan& scan
 // Beams for matching: returns (finite, > 0, ≤ max_urange) taking every `step`-th beam.
 void PrepareMatchBeams(const LaserScan& scan, const RangeLimits& limits, double delta_m,
                        double free_cell_ratio, int step, BeamSet& out);
+
+// What one hill climb remembers per beam between its evaluations: the cell the beam's endpoint
+// fell in and that cell's 3×3 window, decoded (slam/score_kernel.h). The climb's moves are
+// small, so most endpoints stay in their cell from one evaluation to the next and skip the tile
+// lookups and the decoding. Valid for one map and one beam set (Reset); the score is the same
+// with or without it.
+struct WindowCache {
+  static constexpr std::uint32_t kCapacity = 512;  // beams; a larger set is evaluated uncached
+  static constexpr int kWays = 2;  // the climb's moves straddle a cell border and come back
+  void Reset(const BeamSet* beams);
+  bool Covers(const BeamSet* beams) const { return set == beams; }
+
+  struct Entry {
+    std::int32_t cell_x = 0;
+    std::int32_t cell_y = 0;
+    bool mapped = false;  // false: the window lies in an unknown tile
+    internal::DecodedWindow window;
+  };
+  const BeamSet* set = nullptr;
+  std::array<std::array<Entry, kWays>, kCapacity> entries{};
+  std::array<std::uint8_t, kCapacity> next_victim{};
+  Cell gather[12];  // scratch for a window across tiles
+};
 
 struct ScoreAndLikelihood {
   double score = 0.0;
@@ -63,6 +97,14 @@ class ScanMatcher {
   // the pose. `evaluations` (optional) counts score() calls.
   double Optimize(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& initial,
                   Pose2D& best, int* evaluations = nullptr) const;
+  // The same climb, coarse to fine: while fewer than `coarse_refinements` step halvings have
+  // been made (the large steps, where a move is decided by many beams at once) the scores use
+  // `coarse`, then `fine` (the current pose is re-scored when the set changes). Returns the
+  // score over `fine`. coarse_refinements = 0 or an empty coarse set is Optimize(fine).
+  // `cache` (optional, kernel_size 1 without the free-cell check only) speeds the climb up.
+  double OptimizeCoarseToFine(const OccupancyGrid& map, const BeamSet& coarse, const BeamSet& fine,
+                              int coarse_refinements, const Pose2D& initial, Pose2D& best,
+                              int* evaluations = nullptr, WindowCache* cache = nullptr) const;
   // Hessian of −score at `pose` by central differences (steps from the config).
   Eigen::Matrix3d CostHessian(const OccupancyGrid& map, const BeamSet& beams,
                               const Pose2D& pose) const;
@@ -73,10 +115,13 @@ class ScanMatcher {
   // The score loop; without the likelihood it stops once it cannot exceed `threshold`.
   template <bool kWithLikelihood>
   ScoreAndLikelihood Evaluate(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose,
-                              double threshold) const;
+                              double threshold, WindowCache* cache = nullptr) const;
   template <bool kWithLikelihood>
   ScoreAndLikelihood EvaluateKernel1(const OccupancyGrid& map, const BeamSet& beams,
-                                     const Pose2D& pose, double threshold) const;
+                                     const Pose2D& pose, double threshold,
+                                     WindowCache* cache) const;
+  double ScoreIfAbove(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose,
+                      double threshold, WindowCache* cache) const;
   template <bool kWithLikelihood, int kFixedK, bool kCheckFree>
   ScoreAndLikelihood Evaluate(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose,
                               double threshold) const;

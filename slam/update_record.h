@@ -10,6 +10,7 @@
 #include <span>
 
 #include "common/pose2d.h"
+#include "slam/scan_information.h"
 
 namespace doa::slam {
 
@@ -20,7 +21,8 @@ struct ParticleRecord {
   // Hessian of the matching cost −score(x, y, θ) at p_z (numerical, steps in
   // MatcherConfig::hessian_step_*); zero unless MatcherConfig::compute_hessian.
   Eigen::Matrix3d match_hessian = Eigen::Matrix3d::Zero();
-  bool match_failed = false;  // score ≤ minimum_score: p_z = p_u
+  bool match_failed = false;            // score ≤ minimum_score: p_z = p_u
+  std::uint32_t match_evaluations = 0;  // score evaluations the hill climbing made
 };
 
 struct UpdateRecord {
@@ -35,6 +37,9 @@ struct UpdateRecord {
   Eigen::Vector2d g_u = Eigen::Vector2d::Zero();  // centroid of p_u (x, y)
   Eigen::Vector2d g_z = Eigen::Vector2d::Zero();  // centroid of p_z (x, y)
   std::uint32_t beams_used = 0;                   // beams in the matcher after decimation
+  // The triggering scan's point-to-line information (laser frame): which direction it leaves
+  // unconstrained. Computed for FusionMode::kDegenerateDirection only (else left at its default).
+  ScanInformation scan_information;
 };
 
 struct UpdateOutcome {

@@ -11,7 +11,7 @@
 // Usage: doa-board-budgets --replay DIR [--weights FILE.doaw] [--calls N] [--updates N]
 //                          [--unit instructions|ns] [--config doa-slamd.toml]
 //                          [--linear-update-m X] [--angular-update-rad X]
-//                          [--beam-step N] [--register-beam-step N]
+//                          [--beams config|every]   (every: GMapping's every beam, to compare)
 #include <charconv>
 #include <cstdio>
 #include <optional>
@@ -53,8 +53,7 @@ int Usage(const char* why) {
   std::fprintf(stderr,
                "doa-board-budgets: %s\nusage: doa-board-budgets --replay DIR [--weights FILE] "
                "[--calls N] [--updates N] [--unit instructions|ns] [--config FILE] "
-               "[--linear-update-m X] [--angular-update-rad X] [--beam-step N] "
-               "[--register-beam-step N]\n",
+               "[--linear-update-m X] [--angular-update-rad X] [--beams config|every]\n",
                why);
   return 2;
 }
@@ -85,11 +84,8 @@ int main(int argc, char** argv) {
       if (!x || *x < 0) return Usage((key + " needs a number >= 0, got " + value).c_str());
       (key == "--linear-update-m" ? args.overrides.linear_update_m
                                   : args.overrides.angular_update_rad) = *x;
-    } else if (key == "--beam-step" || key == "--register-beam-step") {
-      const auto n = ParseNumber<int>(value);
-      if (!n || *n < 1) return Usage((key + " needs an integer >= 1, got " + value).c_str());
-      (key == "--beam-step" ? args.overrides.matcher_beam_step
-                            : args.overrides.register_beam_step) = *n;
+    } else if (key == "--beams" && (value == "config" || value == "every")) {
+      args.overrides.every_beam = value == "every";
     } else {
       return Usage(("unknown argument " + key + " " + value).c_str());
     }

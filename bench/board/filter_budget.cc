@@ -36,8 +36,7 @@ Result<std::vector<BudgetRow>> MeasureFilterUpdates(const std::string& replay_di
   filter.worker_threads = 0;
   if (overrides.linear_update_m >= 0.0) filter.linear_update_m = overrides.linear_update_m;
   if (overrides.angular_update_rad >= 0.0) filter.angular_update_rad = overrides.angular_update_rad;
-  if (overrides.matcher_beam_step > 0) filter.matcher.beam_step = overrides.matcher_beam_step;
-  if (overrides.register_beam_step > 0) filter.register_beam_step = overrides.register_beam_step;
+  if (overrides.every_beam) filter.beams = slam::BeamSelectionConfig{};
   auto reader = sim::ReplayFolderReader::Open(replay_dir);
   if (!reader.ok()) return reader.error();
   filter.laser_mount = (*reader)->laser_mount();
@@ -61,6 +60,7 @@ Result<std::vector<BudgetRow>> MeasureFilterUpdates(const std::string& replay_di
   CallStats completing(max_updates);
   CallStats motion_only(readings.size());
   std::uint64_t beams = 0;
+  std::uint64_t matched_beams = 0;
   std::size_t seen_updates = 0;
   for (const sim::JoinedScan& reading : readings) {
     const LaserScan& scan = reading.scan;
@@ -76,6 +76,7 @@ Result<std::vector<BudgetRow>> MeasureFilterUpdates(const std::string& replay_di
     static_cast<void>(pf.CompleteUpdate(kMeasuredFactor));
     const std::int64_t t3 = ClockNs();
     if (seen_updates++ < kWarmupUpdates) continue;
+    matched_beams += pf.PendingUpdate().beams_used;  // the record stays until the next reading
     matching.Add(t1 - t0 - clock_overhead);
     completing.Add(t3 - t2 - clock_overhead);
     updates.Add((t1 - t0) + (t3 - t2) - 2 * clock_overhead);
@@ -87,10 +88,11 @@ Result<std::vector<BudgetRow>> MeasureFilterUpdates(const std::string& replay_di
   }
   char note[256];
   std::snprintf(note, sizeof(note),
-                "%d particles, %.0f beams/scan, beam_step %d, register_beam_step %d, a=%.1f, "
+                "%d particles, %.0f beams/scan, %.0f matched (%s), a=%.1f, "
                 "updates every %.2f m / %.2f rad, %s",
                 filter.particles, static_cast<double>(beams) / static_cast<double>(updates.size()),
-                filter.matcher.beam_step, filter.register_beam_step, kMeasuredFactor,
+                static_cast<double>(matched_beams) / static_cast<double>(updates.size()),
+                overrides.every_beam ? "every beam" : "beam selection", kMeasuredFactor,
                 filter.linear_update_m, filter.angular_update_rad, settings.c_str());
   std::vector<BudgetRow> rows;
   rows.push_back(

@@ -17,12 +17,12 @@ namespace doa::board {
 
 // Settings that replace the config's when set (>= 0 / > 0). The update thresholds: the budget
 // needs many updates from a short replay, and the cost of one update does not depend on how
-// often they happen. The beam decimations: to price a configuration before shipping it.
+// often they happen. every_beam: GMapping's beams (every beam matched, weighed and traced,
+// slam/beam_selection.h off), to price the config's selection against it in the same run.
 struct FilterOverrides {
   double linear_update_m = -1.0;
   double angular_update_rad = -1.0;
-  int matcher_beam_step = 0;
-  int register_beam_step = 0;
+  bool every_beam = false;
 };
 
 // Scans and odometry come from sim::ReplayFolderReader (the drivers' decoder and integrator,

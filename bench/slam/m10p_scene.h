@@ -6,6 +6,7 @@
 #include <random>
 #include <vector>
 
+#include "slam/operating_point.h"
 #include "slam/particle_filter.h"
 #include "tests/slam/synthetic_world.h"
 
@@ -35,15 +36,14 @@ inline Scene MakeScene(int count) {
   return scene;
 }
 
-// The settings measured: 30 particles, updates on every reading of the scene; beam decimation
-// as documented in slam/README.md for the M10P.
-inline FilterConfig M10pConfig(int beam_step, int register_beam_step) {
+// The settings measured: 30 particles, updates on every reading of the scene; the operating
+// point's beam selection (slam/beam_selection.h), or GMapping's every beam.
+inline FilterConfig M10pConfig(bool beam_selection) {
   FilterConfig c;
   c.particles = 30;
   c.linear_update_m = 0.0;
   c.angular_update_rad = 0.0;
-  c.matcher.beam_step = beam_step;
-  c.register_beam_step = register_beam_step;
+  if (beam_selection) c.beams = OperatingPoint().beams;
   return c;
 }
 

@@ -17,7 +17,7 @@ struct MatchFixture {
     for (int i = 0; i < 30; ++i) {
       RegistrationBeams reg;
       const LaserScan& s = scene.scans[static_cast<std::size_t>(i)];
-      PrepareRegistrationBeams(s, ResolveRangeLimits(config, s), true, 1, reg);
+      PrepareRegistrationBeams(s, ResolveRangeLimits(config, s), true, false, 0.05, reg);
       RegisterScan(map, reg, scene.poses[static_cast<std::size_t>(i)]);
     }
     const LaserScan& probe = scene.scans[35];
@@ -56,10 +56,9 @@ BENCHMARK(BM_MatchOneParticle)->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMicrose
 
 // Full updates: the filter runs through the scene, each reading an update.
 void BM_Update30Particles(benchmark::State& state) {
-  const int beam_step = static_cast<int>(state.range(0));
-  const int register_step = static_cast<int>(state.range(1));
+  const bool selection = state.range(0) != 0;
   const Scene scene = MakeScene(400);
-  auto filter = std::make_unique<ParticleFilter>(M10pConfig(beam_step, register_step), 42);
+  auto filter = std::make_unique<ParticleFilter>(M10pConfig(selection), 42);
   std::size_t i = 0;
   for (; i < 20; ++i) {  // warm-up: a map to match against, pools filled
     if (filter->AddReading(scene.scans[i], scene.poses[i])) (void)filter->CompleteUpdate(0.0);
@@ -67,7 +66,7 @@ void BM_Update30Particles(benchmark::State& state) {
   for (auto _ : state) {
     if (i >= scene.scans.size()) {
       state.PauseTiming();
-      filter = std::make_unique<ParticleFilter>(M10pConfig(beam_step, register_step), 42);
+      filter = std::make_unique<ParticleFilter>(M10pConfig(selection), 42);
       for (i = 0; i < 20; ++i) {
         if (filter->AddReading(scene.scans[i], scene.poses[i])) (void)filter->CompleteUpdate(0.0);
       }
@@ -79,11 +78,8 @@ void BM_Update30Particles(benchmark::State& state) {
     ++i;
   }
 }
-BENCHMARK(BM_Update30Particles)
-    ->Args({1, 1})
-    ->Args({8, 4})
-    ->Args({8, 8})
-    ->Unit(benchmark::kMillisecond);
+// Arg 0: every beam (GMapping); 1: the operating point's beam selection.
+BENCHMARK(BM_Update30Particles)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace doa::slam::bench

@@ -23,6 +23,7 @@
 #include "nn/train/separability_probe.h"
 #include "nn/train/train_options.h"
 #include "nn/train/trainer.h"
+#include "slam/filter_config_toml.h"
 
 namespace {
 
@@ -98,10 +99,27 @@ int TrainCommand(int argc, char** argv) {
   }
   const doa::train::TrainConfig& config = command->config;
   std::filesystem::create_directories(config.run_dir);
-  if (Status s = doa::WriteFileAtomically(config.run_dir + "/config.toml",
-                                          doa::train::DescribeTrainConfig(*command));
-      !s.ok()) {
-    return Fail(s.error().message);
+  // The filter's operating point this run trains at: the shipped weights must have been trained
+  // at the shipped config's (tests/nn/operating_point_test.cc). A resumed run must not change it.
+  const std::string operating_point = "# The [slam] settings this run trained at (from " +
+                                      command->operating_point_path + ")\n" +
+                                      doa::slam::FormatFilterConfigToml(config.environment.filter);
+  const std::string operating_point_path = config.run_dir + "/operating-point.toml";
+  if (config.resume && std::filesystem::exists(operating_point_path)) {
+    std::ifstream in(operating_point_path);
+    std::stringstream before;
+    before << in.rdbuf();
+    if (before.str() != operating_point) {
+      return Fail(operating_point_path + ": the run was started at another operating point (" +
+                  command->operating_point_path + " changed since); start a new run");
+    }
+  }
+  for (const auto& [name, text] :
+       {std::pair{std::string("/config.toml"), doa::train::DescribeTrainConfig(*command)},
+        std::pair{std::string("/operating-point.toml"), operating_point}}) {
+    if (Status s = doa::WriteFileAtomically(config.run_dir + name, text); !s.ok()) {
+      return Fail(s.error().message);
+    }
   }
   if (Status s = doa::train::Train(config); !s.ok()) return Fail(s.error().message);
   if (!command->export_dir.empty()) {
@@ -155,8 +173,7 @@ int RewardCheckCommand(int argc, char** argv) {
   o.scenarios = {"train-warehouse", "train-corridor-40m", "train-corridor-bend"};
   // Its own flags; every other one is a reward flag of `doa-train train` (parsed by that parser,
   // so the check sees exactly the reward a training command would use).
-  const std::vector<std::string> own = {"--scenario", "--a",         "--episodes",
-                                        "--steps",    "--beam-step", "--seed"};
+  const std::vector<std::string> own = {"--scenario", "--a", "--episodes", "--steps", "--seed"};
   std::vector<std::string> own_args, reward_args = {"--run-dir", "-"};
   const std::vector<std::string> args = Args(argc, argv);
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -183,9 +200,6 @@ int RewardCheckCommand(int argc, char** argv) {
         o.episodes = std::stoi(v);
       } else if (flag == "--steps") {
         o.environment.episode_steps = std::stoi(v);
-      } else if (flag == "--beam-step") {
-        o.environment.filter.beam_step = std::stoi(v);
-        o.environment.filter.register_beam_step = std::stoi(v);
       } else if (flag == "--seed") {
         o.seed = std::stoull(v);
       }

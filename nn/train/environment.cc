@@ -13,14 +13,9 @@
 namespace doa::train {
 
 slam::FilterConfig SimulationFilterConfig(const sim::Scenario& scenario,
-                                          const FilterSettings& settings) {
-  slam::FilterConfig config;
-  config.linear_update_m = scenario.evaluation.linear_update_m;
-  config.angular_update_rad = scenario.evaluation.angular_update_rad;
+                                          const slam::FilterConfig& operating_point) {
+  slam::FilterConfig config = operating_point;
   config.laser_mount = scenario.lidar.mount;
-  config.matcher.beam_step =
-      settings.beam_step > 0 ? settings.beam_step : scenario.evaluation.beam_step;
-  config.register_beam_step = settings.register_beam_step;
   config.keep_trajectory = false;
   return config;
 }

@@ -17,25 +17,19 @@
 #include "nn/train/reward.h"
 #include "sim/scenario.h"
 #include "slam/filter_config.h"
+#include "slam/operating_point.h"
 
 namespace doa::train {
 
-// How the filter runs in training and in the evaluation table: FilterConfig's GMapping defaults,
-// the scenario's update thresholds (EvaluationHints: 0.05 m / 0.05 rad, the paper's 170 ms
-// period at 0.3 m/s), the lidar mount, and beam decimation. The evaluation uses the scenario's
-// hint (every 4th beam matched, every beam registered — what tools/report/run-evaluation and
-// doa-offline use); training defaults to every 8th beam for both, about an Intel-log scan's
-// density, which makes an update ~2x cheaper (nn/train/README.md, "Filter settings").
-struct FilterSettings {
-  int beam_step = 0;           // MatcherConfig::beam_step; 0: the scenario's evaluation hint
-  int register_beam_step = 1;  // FilterConfig::register_beam_step
-};
+// How the filter runs in training and in the evaluation table: the operating point (the [slam]
+// tables of config/doa-slamd.toml, slam/operating_point.h: what the robot runs) with the
+// scenario's lidar mount, 30 particles, no trajectory history.
 slam::FilterConfig SimulationFilterConfig(const sim::Scenario& scenario,
-                                          const FilterSettings& settings);
+                                          const slam::FilterConfig& operating_point);
 
 struct EnvironmentOptions {
-  std::string scenario;  // a name in sim/scenarios or a .toml path
-  FilterSettings filter{8, 8};
+  std::string scenario;                                // a name in sim/scenarios or a .toml path
+  slam::FilterConfig filter = slam::OperatingPoint();  // the operating point
   RewardConfig reward;
   int episode_steps = 200;               // the paper's 200 time steps
   nn::InputNormalization normalization;  // nn/engine/normalize.h; written into the exported file

@@ -42,8 +42,6 @@ std::string SplitName(const ProbeJob& job) {
 Result<ProbeEpisode> RecordEpisode(const ProbeOptions& options, const ProbeJob& job) {
   EnvironmentOptions env_options = options.environment;
   env_options.scenario = job.scene;
-  // Unseen scenes run as the evaluation table runs them (the scenario's own beam hint).
-  if (job.test_scene) env_options.filter = FilterSettings{0, 1};
   Result<std::unique_ptr<Environment>> env_or = Environment::Create(env_options);
   if (!env_or) return Error{job.scene + ": " + env_or.error().message};
   Environment& env = **env_or;

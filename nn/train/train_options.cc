@@ -1,18 +1,29 @@
 #include "nn/train/train_options.h"
 
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include <charconv>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 #include "common/comma_list.h"
 #include "nn/engine/normalize.h"
+#include "slam/operating_point.h"
 
 namespace doa::train {
 
 std::string TrainUsage() {
-  return R"(usage: doa-train train --run-dir DIR [options]
-  --run-dir DIR            episodes.csv, updates.csv, reward-curve.png, checkpoint/, final/
+  return R"(usage: doa-train train --run-dir DIR [--recipe FILE] [options]
+  --recipe FILE            every option below as `key = value` lines of a TOML file (the key is
+                           the flag without "--": seed = 1, regret-log = true, stage1-scenes =
+                           ["a", "b"]); flags on the command line override it. make train uses
+                           nn/train/shipped-recipe.toml
+  --config FILE            the filter's operating point: the [slam] tables of this file
+                           (default: config/doa-slamd.toml, what the robot runs)
+  --run-dir DIR            episodes.csv, updates.csv, reward-curve.png, checkpoint/, final/,
+                           config.toml (the options), operating-point.toml (the [slam] tables)
   --resume                 continue from DIR/checkpoint (same options)
   --export DIR             export the final policy to DIR (.doaw + parity check)
   --seed S                 run seed (default 1)
@@ -55,7 +66,6 @@ std::string TrainUsage() {
   --advantage-groups batch|scene|label   advantages normalised over the whole batch (default),
                            per scenario, or per simulator label (degenerate or not)
   --sigma-start X --sigma-end X   exploration sigma on the logit per stage (default 1.0 0.2)
-  --beam-step K            matcher and map beam decimation (default 8)
   --normalization fixed-scale|cloud-scale|minor-axis-scale   network input normalisation
                            (nn/engine/normalize.h; default fixed-scale)
   --input-scale X          network input per metre: the scale (fixed-scale, default 10) or the
@@ -106,7 +116,79 @@ bool IsTrainSwitch(const std::string& flag) {
   return false;
 }
 
-Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
+Result<std::vector<std::string>> RecipeFlags(const std::string& toml_text,
+                                             const std::string& source) {
+  toml::table table;
+  try {
+    table = toml::parse(toml_text, source);
+  } catch (const toml::parse_error& err) {
+    return Error{fmt::format("{}:{}: {}", source, err.source().begin.line, err.description())};
+  }
+  std::vector<std::string> flags;
+  for (const auto& [key, node] : table) {
+    const std::string flag = "--" + std::string(key.str());
+    if (flag == "--recipe" || flag == "--run-dir" || flag == "--resume") {
+      return Error{fmt::format("{}: {} belongs on the command line, not in a recipe", source,
+                               std::string(key.str()))};
+    }
+    if (const auto b = node.value_exact<bool>()) {
+      if (!IsTrainSwitch(flag)) {
+        return Error{
+            fmt::format("{}: {} takes a value, not true/false", source, std::string(key.str()))};
+      }
+      if (*b) flags.push_back(flag);
+      continue;
+    }
+    if (IsTrainSwitch(flag)) {
+      return Error{
+          fmt::format("{}: {} is a switch: write true or false", source, std::string(key.str()))};
+    }
+    std::string value;
+    if (const toml::array* list = node.as_array()) {
+      for (const toml::node& item : *list) {
+        const auto text = item.value_exact<std::string>();
+        if (!text)
+          return Error{fmt::format("{}: {} must list strings", source, std::string(key.str()))};
+        value += (value.empty() ? "" : ",") + *text;
+      }
+    } else if (const auto text = node.value_exact<std::string>()) {
+      value = *text;
+    } else if (const auto i = node.value_exact<std::int64_t>()) {
+      value = std::to_string(*i);
+    } else if (const auto d = node.value_exact<double>()) {
+      value = fmt::format("{}", *d);
+    } else {
+      return Error{
+          fmt::format("{}: {} has a value of an unsupported type", source, std::string(key.str()))};
+    }
+    flags.push_back(flag);
+    flags.push_back(value);
+  }
+  return flags;
+}
+
+Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& command_line) {
+  // A recipe's flags come first so that the command line overrides them.
+  std::vector<std::string> args;
+  for (std::size_t i = 0; i < command_line.size(); ++i) {
+    if (command_line[i] != "--recipe") continue;
+    if (i + 1 >= command_line.size()) return Error{"--recipe needs a value"};
+    const std::string& path = command_line[i + 1];
+    std::ifstream in(path);
+    if (!in) return Error{fmt::format("--recipe: {}: cannot open", path)};
+    std::stringstream text;
+    text << in.rdbuf();
+    Result<std::vector<std::string>> flags = RecipeFlags(text.str(), path);
+    if (!flags) return flags.error();
+    args.insert(args.end(), flags->begin(), flags->end());
+  }
+  for (std::size_t i = 0; i < command_line.size(); ++i) {
+    if (command_line[i] == "--recipe") {
+      ++i;
+      continue;
+    }
+    args.push_back(command_line[i]);
+  }
   TrainCommand c;
   TrainConfig& t = c.config;
   bool input_scale_given = false;
@@ -146,7 +228,12 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
     Status s = Status::Ok();
     if (flag == "--run-dir")
       t.run_dir = v;
-    else if (flag == "--export")
+    else if (flag == "--config") {
+      Result<slam::FilterConfig> filter = slam::LoadOperatingPoint(v);
+      if (!filter) return Error{"--config: " + filter.error().message};
+      t.environment.filter = *filter;
+      c.operating_point_path = v;
+    } else if (flag == "--export")
       c.export_dir = v;
     else if (flag == "--seed")
       s = ParseNumber(flag, v, t.seed);
@@ -215,10 +302,7 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
       s = ParseNumber(flag, v, t.exploration.sigma_start);
     else if (flag == "--sigma-end")
       s = ParseNumber(flag, v, t.exploration.sigma_end);
-    else if (flag == "--beam-step") {
-      s = ParseNumber(flag, v, t.environment.filter.beam_step);
-      t.environment.filter.register_beam_step = t.environment.filter.beam_step;
-    } else if (flag == "--input-scale") {
+    else if (flag == "--input-scale") {
       s = ParseNumber(flag, v, t.environment.normalization.scale_per_m);
       input_scale_given = true;
     } else if (flag == "--normalization") {
@@ -337,8 +421,8 @@ std::string DescribeTrainConfig(const TrainCommand& c) {
       "regret_log = {}\n"
       "learning_rate = {}\ngamma = {}\nclip = {}\nepochs = {}\nminibatch = {}\n"
       "gae_lambda = {}\ntarget_kl = {}\nlogit_bound = {}\nadvantage_groups = \"{}\"\n"
-      "critic = \"{}\"\nsigma_start = {}\nsigma_end = {}\nbeam_step = {}\n"
-      "register_beam_step = {}\nnormalization = \"{}\"\ninput_scale_per_m = {}\n",
+      "critic = \"{}\"\nsigma_start = {}\nsigma_end = {}\n"
+      "normalization = \"{}\"\ninput_scale_per_m = {}\n",
       c.ablation, t.seed, t.workers, t.episodes_per_iteration, t.environment.episode_steps,
       RewardKindName(r.kind), r.beta_covariance, r.beta_score, r.beta_neff, r.beta_smoothness,
       r.sigma_unit_m, r.beta_gain, r.gain_scale_m, r.gain_deadzone_m, r.gain_only_when_degenerate,
@@ -347,8 +431,7 @@ std::string DescribeTrainConfig(const TrainCommand& c) {
       t.ppo.minibatch, t.ppo.gae_lambda, t.ppo.target_kl, t.ppo.logit_bound,
       AdvantageGroupsName(t.ppo.advantage_groups),
       !t.ppo.use_critic ? "none" : (t.separate_critic ? "separate" : "shared backbone"),
-      t.exploration.sigma_start, t.exploration.sigma_end, t.environment.filter.beam_step,
-      t.environment.filter.register_beam_step,
+      t.exploration.sigma_start, t.exploration.sigma_end,
       nn::NormalizationName(t.environment.normalization.id),
       t.environment.normalization.scale_per_m);
   for (std::size_t i = 0; i < t.stages.size(); ++i) {

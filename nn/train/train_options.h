@@ -9,19 +9,26 @@
 #include "common/result.h"
 #include "nn/engine/normalize.h"
 #include "nn/train/trainer.h"
+#include "slam/operating_point.h"
 
 namespace doa::train {
 
 struct TrainCommand {
   TrainConfig config;
+  // Where config.environment.filter came from (--config; default the shipped config).
+  std::string operating_point_path = slam::ShippedConfigPath();
   std::string ablation = "E1";
   std::string export_dir;  // export after training when set
   bool help = false;
 };
 
 std::string TrainUsage();
-// argv after "train".
+// argv after "train". --recipe FILE is expanded by RecipeFlags first.
 Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args);
+// A recipe file as the flags it stands for (the key is the flag without "--"; true/false for
+// the switches, a list of strings for the scene lists). An error names the key.
+Result<std::vector<std::string>> RecipeFlags(const std::string& toml_text,
+                                             const std::string& source);
 // True for the flags ParseTrainCommand takes without a value (--resume, --quiet, the reward
 // switches, --help): what a tool forwarding train flags needs to split its argv.
 bool IsTrainSwitch(const std::string& flag);

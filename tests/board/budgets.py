@@ -37,10 +37,12 @@ def main():
     parser.add_argument("--calls", type=int, default=200)
     parser.add_argument("--updates", type=int, default=20)
     parser.add_argument("--timeout-s", type=float, default=1800.0)
-    parser.add_argument("--beam-step", type=int, default=0,
-                        help="[slam.matcher] beam_step to price instead of the config's")
-    parser.add_argument("--register-beam-step", type=int, default=0,
-                        help="[slam] register_beam_step to price instead of the config's")
+    parser.add_argument("--config", default=os.path.join(REPO, "config", "doa-slamd.toml"),
+                        help="the daemon config whose [slam] tables are priced (default: the "
+                             "shipped one)")
+    parser.add_argument("--beams", choices=("config", "every"), default="config",
+                        help="every: price GMapping's every-beam update instead of the config's "
+                             "beam selection")
     args = parser.parse_args()
     signal.signal(signal.SIGTERM, lambda *_: sys.exit("board: stopped by SIGTERM"))
     start = time.monotonic()
@@ -66,14 +68,12 @@ def main():
                        f"--config /opt/doa/doa-slamd.toml "
                        f"--linear-update-m {meta.get('linear_update_m', '0.05')} "
                        f"--angular-update-rad {meta.get('angular_update_rad', '0.05')}")
-        if args.beam_step:
-            budget_args += f" --beam-step {args.beam_step}"
-        if args.register_beam_step:
-            budget_args += f" --register-beam-step {args.register_beam_step}"
+        if args.beams != "config":
+            budget_args += f" --beams {args.beams}"
         files = [f"{os.path.join(replay, name)}=/opt/doa/replay/{name}"
                  for name in ("m10p.bin", "m10p.index", "odom.candump", "meta.txt")
                  if os.path.exists(os.path.join(replay, name))]
-        files.append(f"{os.path.join(REPO, 'config', 'doa-slamd.toml')}=/opt/doa/doa-slamd.toml")
+        files.append(f"{os.path.abspath(args.config)}=/opt/doa/doa-slamd.toml")
         if os.path.isfile(weights):
             files.append(f"{weights}=/opt/doa/doa.doaw")
             budget_args += " --weights /opt/doa/doa.doaw"

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "common/source_paths.h"
+#include "slam/filter_config_toml.h"
 
 namespace doa::daemon {
 namespace {
@@ -29,41 +30,8 @@ std::string ErrorOf(const std::string& text) {
 }
 
 void ExpectSameFilter(const slam::FilterConfig& a, const slam::FilterConfig& b) {
-  EXPECT_EQ(a.particles, b.particles);
-  EXPECT_EQ(a.delta_m, b.delta_m);
-  EXPECT_EQ(a.max_range_m, b.max_range_m);
-  EXPECT_EQ(a.max_urange_m, b.max_urange_m);
-  EXPECT_EQ(a.no_return_clears, b.no_return_clears);
-  EXPECT_EQ(a.register_beam_step, b.register_beam_step);
-  EXPECT_EQ(a.linear_update_m, b.linear_update_m);
-  EXPECT_EQ(a.angular_update_rad, b.angular_update_rad);
-  EXPECT_EQ(a.temporal_update_s, b.temporal_update_s);
-  EXPECT_EQ(a.resample_threshold, b.resample_threshold);
-  EXPECT_EQ(a.ogain, b.ogain);
-  EXPECT_EQ(a.motion.srr, b.motion.srr);
-  EXPECT_EQ(a.motion.srt, b.motion.srt);
-  EXPECT_EQ(a.motion.str, b.motion.str);
-  EXPECT_EQ(a.motion.stt, b.motion.stt);
-  EXPECT_EQ(a.matcher.sigma, b.matcher.sigma);
-  EXPECT_EQ(a.matcher.kernel_size, b.matcher.kernel_size);
-  EXPECT_EQ(a.matcher.lstep_m, b.matcher.lstep_m);
-  EXPECT_EQ(a.matcher.astep_rad, b.matcher.astep_rad);
-  EXPECT_EQ(a.matcher.iterations, b.matcher.iterations);
-  EXPECT_EQ(a.matcher.lsigma, b.matcher.lsigma);
-  EXPECT_EQ(a.matcher.lskip, b.matcher.lskip);
-  EXPECT_EQ(a.matcher.minimum_score, b.matcher.minimum_score);
-  EXPECT_EQ(a.matcher.beam_step, b.matcher.beam_step);
-  EXPECT_EQ(a.matcher.free_cell_ratio, b.matcher.free_cell_ratio);
-  EXPECT_EQ(a.matcher.compute_hessian, b.matcher.compute_hessian);
-  EXPECT_EQ(a.matcher.hessian_step_m, b.matcher.hessian_step_m);
-  EXPECT_EQ(a.matcher.hessian_step_rad, b.matcher.hessian_step_rad);
-  EXPECT_EQ(a.laser_mount, b.laser_mount);
-  EXPECT_EQ(a.fusion, b.fusion);
-  EXPECT_EQ(a.fusion_covariance_floor_m2, b.fusion_covariance_floor_m2);
-  EXPECT_EQ(a.fusion_score_tolerance, b.fusion_score_tolerance);
-  EXPECT_EQ(a.temper_likelihood, b.temper_likelihood);
-  EXPECT_EQ(a.worker_threads, b.worker_threads);
-  EXPECT_EQ(a.keep_trajectory, b.keep_trajectory);
+  // Every field, as text: a failure shows the lines that differ.
+  EXPECT_EQ(slam::FormatFilterConfigToml(a), slam::FormatFilterConfigToml(b));
 }
 
 TEST(Config, EveryShippedFileLoads) {

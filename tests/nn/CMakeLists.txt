@@ -13,3 +13,6 @@ if(DOA_HAVE_TORCH)
            DEPS doa::torch_model doa::common)
 endif()
 doa_fuzzer(NAME nn_doaw_fuzz SOURCES doaw_fuzz.cc DEPS doa::nn)
+# The shipped weights' training record against the shipped config (one operating point).
+doa_test(NAME nn_operating_point_test SOURCES operating_point_test.cc
+         DEPS doa::slam_toml doa::common)

@@ -51,7 +51,27 @@ TEST(SeedSummary, LeavesOutSeedsWithoutOffAndPrintsOnlyForSeveralSeeds) {
       MakeRun("office", 1, "off", 0.2), MakeRun("office", 1, "hessian", 0.4),
       MakeRun("office", 2, "off", 0.2), MakeRun("office", 2, "hessian", 0.1)};
   const std::string table = FormatSeedSummary(SummariseOverSeeds(two_seeds));
-  EXPECT_NE(table.find("| office | hessian | 2 | 0.250 | 0.200 | +25.0 % | -50.0 % | +100.0 % |"),
+  EXPECT_NE(table.find("| office | hessian | 2 | 0.250 | 0.400 | 0.200 | +25.0 % | -50.0 % | "
+                       "+100.0 % | – |"),
+            std::string::npos)
+      << table;
+}
+
+TEST(SeedSummary, CountsTheSeedsBelowOdometryAndKeepsTheWorstAte) {
+  const std::vector<MethodResult> results = {
+      MakeRun("corridor", 1, "off", 20.0),     MakeRun("corridor", 1, "odometry", 1.5),
+      MakeRun("corridor", 1, "network", 0.3),  MakeRun("corridor", 2, "off", 30.0),
+      MakeRun("corridor", 2, "odometry", 1.0), MakeRun("corridor", 2, "network", 1.2),
+  };
+  const std::vector<SeedSummary> rows = SummariseOverSeeds(results);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[1].method, "network");
+  EXPECT_EQ(rows[1].seeds_with_odometry, 2u);
+  EXPECT_EQ(rows[1].seeds_below_odometry, 1u);  // seed 2: 1.2 m is not below 1.0 m
+  EXPECT_NEAR(rows[1].worst_ate_m, 1.2, 1e-12);
+  const std::string table = FormatSeedSummary(rows);
+  EXPECT_NE(table.find("| corridor | network | 2 | 0.750 | 1.200 | 25.000 | -97.0 % | -98.5 % | "
+                       "-96.0 % | 1 / 2 | 0.000 |"),
             std::string::npos)
       << table;
 }

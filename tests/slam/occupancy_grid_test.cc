@@ -141,7 +141,7 @@ TEST(ScanRegistration, RayClearsCellsAndMarksTheEndpoint) {
   FilterConfig config;
   config.max_urange_m = 2.0;
   RegistrationBeams beams;
-  PrepareRegistrationBeams(scan, ResolveRangeLimits(config, scan), true, 1, beams);
+  PrepareRegistrationBeams(scan, ResolveRangeLimits(config, scan), true, false, 0.05, beams);
   ASSERT_EQ(beams.count, 2U);
   RegisterScan(g, beams, {0.0, 0.0, 0.0});
   EXPECT_EQ(g.At(20, 0).hits, 1);
@@ -152,7 +152,7 @@ TEST(ScanRegistration, RayClearsCellsAndMarksTheEndpoint) {
   EXPECT_EQ(g.At(0, 45).visits, 0);
 
   RegistrationBeams ignored;
-  PrepareRegistrationBeams(scan, ResolveRangeLimits(config, scan), false, 1, ignored);
+  PrepareRegistrationBeams(scan, ResolveRangeLimits(config, scan), false, false, 0.05, ignored);
   EXPECT_EQ(ignored.count, 1U);
 }
 

@@ -7,6 +7,7 @@
 
 #include "common/monotonic_clock.h"
 #include "slam/fusion.h"
+#include "slam/operating_point.h"
 #include "tests/slam/synthetic_world.h"
 
 namespace doa::slam {
@@ -217,6 +218,75 @@ TEST(ParticleFilter, FullFactorLeavesTemperedWeightsUnchanged) {
       EXPECT_GT(weights_changed, updates / 2) << "the untempered scan must count";
     }
   }
+}
+
+// The operating point (beam selection, thinned rays, directional fusion) still tracks the room
+// drive, and with a = 0 it is GMapping with the same beams whatever the fusion mode.
+TEST(ParticleFilter, OperatingPointTracksTheDriveAndZeroFactorIsExactlyOff) {
+  const Drive d = MakeDrive(60);
+  FilterConfig config = SmallConfig();
+  config.beams = OperatingPoint().beams;
+  config.fusion = FusionMode::kDegenerateDirection;
+  OffSource off;
+  const Trajectory t = RunFilter(d, config, 42, off);
+  const Pose2D end_truth = d.truth.back();
+  EXPECT_LT(std::hypot(t.back().pose.x_m - end_truth.x_m, t.back().pose.y_m - end_truth.y_m), 0.1);
+  config.fusion = FusionMode::kCentroidShift;
+  const Trajectory centroid = RunFilter(d, config, 42, off);
+  ASSERT_EQ(t.size(), centroid.size());
+  for (std::size_t i = 0; i < t.size(); ++i) EXPECT_EQ(t[i].pose, centroid[i].pose) << i;
+}
+
+// A featureless corridor driven with odometry that overestimates the distance by 3 %: GMapping
+// (a = 0) stagnates — the matcher slides each particle back toward the walls it has mapped —
+// while the directional fusion at a = 1 keeps the odometry's along-axis motion and the scan's
+// lateral position and heading, so its error is the odometry's along the axis only.
+TEST(ParticleFilter, DirectionalFusionHoldsAFeaturelessCorridorAtTheOdometrysAlongAxisError) {
+  const auto world = testing::CorridorWorld();
+  std::mt19937 prng(7);
+  std::vector<Pose2D> truth, odometry;
+  std::vector<LaserScan> scans;
+  Pose2D odom{-8.0, 0.3, 0.0};
+  Pose2D pose = odom;
+  for (int i = 0; i < 120; ++i) {
+    if (i > 0) {
+      pose = Compose(pose, {0.05, 0.0, 0.0});
+      odom = Compose(odom, {0.05 * 1.03, 0.0, 0.002});  // scale error and a yaw drift
+    }
+    truth.push_back(pose);
+    odometry.push_back(odom);
+    LaserScan scan = MakeScan(world, pose, 720, 2.0 * std::numbers::pi, 0.005, &prng,
+                              static_cast<std::int64_t>(i) * 100'000'000);
+    scan.max_range_m = 8.0F;  // the walls' ends stay out of sight
+    for (std::uint32_t b = 0; b < scan.beam_count; ++b) {
+      if (scan.range_m[b] > 7.9F) scan.range_m[b] = kNoReturnRange;
+    }
+    scans.push_back(scan);
+  }
+  struct Constant final : DegeneracySource {
+    explicit Constant(double v) : a(v) {}
+    double FactorFor(const UpdateRecord&) override { return a; }
+    std::string_view Name() const override { return "constant"; }
+    double a;
+  };
+  FilterConfig config = OperatingPoint();
+  config.particles = 10;
+  auto run = [&](double a) {
+    Constant source(a);
+    ParticleFilter filter(config, 3);
+    for (std::size_t i = 0; i < scans.size(); ++i)
+      filter.ProcessReading(scans[i], odometry[i], source);
+    return filter.BestTrajectory().back().pose;
+  };
+  // Shared start: the filter's frame starts at the first odometry pose = the first true pose.
+  const double travelled = truth.back().x_m - truth.front().x_m;
+  const Pose2D fused = run(1.0);
+  const double odometry_along = 0.03 * travelled;
+  EXPECT_NEAR(fused.x_m - truth.back().x_m, odometry_along, 0.06);
+  EXPECT_LT(std::abs(fused.y_m - truth.back().y_m), 0.03) << "the scan keeps the lateral position";
+  EXPECT_LT(std::abs(NormalizeAngleRad(fused.yaw_rad)), 0.02) << "and the heading";
+  const Pose2D gmapping = run(0.0);
+  EXPECT_LT(gmapping.x_m - truth.back().x_m, -0.5 * travelled) << "GMapping stagnates";
 }
 
 TEST(ParticleFilter, OnePosePerReadingAndBackwardStampsCounted) {

@@ -23,7 +23,7 @@ void BuildRoomMap(OccupancyGrid& map, const FilterConfig& config) {
                           Pose2D{-3.5, -2.0, 2.0}, Pose2D{3.5, 0.0, 3.0}}) {
     const LaserScan scan = MakeScan(world, p, 720);
     RegistrationBeams beams;
-    PrepareRegistrationBeams(scan, ResolveRangeLimits(config, scan), true, 1, beams);
+    PrepareRegistrationBeams(scan, ResolveRangeLimits(config, scan), true, false, 0.05, beams);
     RegisterScan(map, beams, p);
   }
 }
@@ -116,7 +116,7 @@ TEST(ScanMatcherCorridor, HessianIsFlatAlongTheCorridor) {
   for (double x : {-2.0, 0.0, 2.0}) {
     const LaserScan scan = MakeScan(world, {x, 0.0, 0.0}, 720);
     RegistrationBeams beams;
-    PrepareRegistrationBeams(scan, ResolveRangeLimits(config, scan), false, 1, beams);
+    PrepareRegistrationBeams(scan, ResolveRangeLimits(config, scan), false, false, 0.05, beams);
     RegisterScan(map, beams, {x, 0.0, 0.0});
   }
   const LaserScan scan = MakeScan(world, {0.3, 0.1, 0.0}, 360);

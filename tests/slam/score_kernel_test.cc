@@ -37,8 +37,8 @@ TEST(ScoreKernel, FreeUnknownAndMaskedCellsNeverMatch) {
   EXPECT_EQ(NearestMeanD2(w.rows, 0.5F, 0.0F), kNoMatchD2);
 }
 
-// The NEON kernel (aarch64) must return the reference's bits, so the filter's trajectory is the
-// same on the board as on the host; natively both names are the same function.
+// The NEON kernels (aarch64) must return the reference's bits, so the filter's trajectory is the
+// same on the board as on the host; natively both names are the same functions.
 TEST(ScoreKernel, VectorKernelEqualsReferenceBitForBit) {
   std::mt19937 prng(7);
   std::uniform_int_distribution<int> mean(-32768, 32767);
@@ -57,8 +57,20 @@ TEST(ScoreKernel, VectorKernelEqualsReferenceBitForBit) {
     }
     const float rx = offset(prng);
     const float ry = offset(prng);
-    const float vector = NearestMeanD2(w.rows, rx, ry);
-    const float reference = NearestMeanD2Reference(w.rows, rx, ry);
+    DecodedWindow vector_window;
+    DecodedWindow reference_window;
+    DecodeWindow(w.rows, vector_window);
+    DecodeWindowReference(w.rows, reference_window);
+    for (int i = 0; i < 12; ++i) {
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(vector_window.x[i]),
+                std::bit_cast<std::uint32_t>(reference_window.x[i]))
+          << "trial " << trial << " lane " << i;
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(vector_window.y[i]),
+                std::bit_cast<std::uint32_t>(reference_window.y[i]))
+          << "trial " << trial << " lane " << i;
+    }
+    const float vector = NearestD2(vector_window, rx, ry);
+    const float reference = NearestD2Reference(reference_window, rx, ry);
     ASSERT_EQ(std::bit_cast<std::uint32_t>(vector), std::bit_cast<std::uint32_t>(reference))
         << "trial " << trial;
     if (reference < kNoMatchD2) ++matched;

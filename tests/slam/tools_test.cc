@@ -45,6 +45,24 @@ TEST(FilterConfig, ValidationNamesTheField) {
   EXPECT_NE(s.error().message.find("max_urange_m"), std::string::npos);
 }
 
+TEST(FilterConfigToml, FormatReadsBackToTheSameConfig) {
+  FilterConfig c;
+  c.delta_m = 0.1;
+  c.linear_update_m = 1.0 / 3.0;  // not a short decimal: must still read back exactly
+  c.fusion = FusionMode::kDegenerateDirection;
+  c.beams.match_beams = 123;
+  c.beams.one_per_cell_m = 0.05;
+  c.matcher.free_cell_check = true;
+  c.laser_mount = {0.1, -0.2, 0.3};
+  FilterConfig back;
+  const Status s = ApplyFilterConfigToml(FormatFilterConfigToml(c), "formatted", back);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  EXPECT_EQ(FormatFilterConfigToml(back), FormatFilterConfigToml(c));
+  EXPECT_EQ(back.linear_update_m, c.linear_update_m);
+  EXPECT_EQ(back.fusion, FusionMode::kDegenerateDirection);
+  EXPECT_EQ(back.laser_mount, c.laser_mount);
+}
+
 TEST(FilterConfigToml, AppliesKeysAndRejectsUnknownOnes) {
   FilterConfig c;
   const Status ok = ApplyFilterConfigToml(R"(
@@ -54,8 +72,10 @@ linear_update_m = 0.05
 fusion = "covariance"
 temper_likelihood = false
 [slam.matcher]
-beam_step = 2
 sigma = 0.04
+[slam.beams]
+match_beams = 200
+thin_rays = true
 [slam.motion]
 srr = 0.05
 [other_component]
@@ -67,7 +87,8 @@ anything = 1
   EXPECT_DOUBLE_EQ(c.linear_update_m, 0.05);
   EXPECT_EQ(c.fusion, FusionMode::kCovarianceWeighted);
   EXPECT_FALSE(c.temper_likelihood);
-  EXPECT_EQ(c.matcher.beam_step, 2);
+  EXPECT_EQ(c.beams.match_beams, 200);
+  EXPECT_TRUE(c.beams.thin_rays);
   EXPECT_DOUBLE_EQ(c.matcher.sigma, 0.04);
   EXPECT_DOUBLE_EQ(c.motion.srr, 0.05);
   EXPECT_DOUBLE_EQ(c.angular_update_rad, 0.5);  // untouched
@@ -232,6 +253,26 @@ TEST(RelationsMetric, PerfectAndPerturbedTrajectories) {
   EXPECT_NEAR(r.trans_abs_mean_m, 0.05, 1e-9);
   EXPECT_NEAR(r.trans_abs_std_m, 0.05, 1e-9);
   EXPECT_FALSE(ParseRelations("1 2 3\n", "bad").ok());
+}
+
+// A relations file with 5-decimal stamps against a trajectory stamped to the microsecond: each
+// end is matched to the nearest pose within the tolerance, not by exact stamp.
+TEST(RelationsMetric, MatchesTheNearestPoseWithinTheTolerance) {
+  const auto relations = ParseRelations(
+      "1.00001 2.00001 1.0 0.0 0 0 0 0\n"
+      "2.00001 3.00001 1.0 0.0 0 0 0 0\n",
+      "r");
+  ASSERT_TRUE(relations.ok());
+  const Trajectory t = {{1.000013, {0, 0, 0}}, {2.000007, {1, 0, 0}}, {3.004, {2, 0, 0}}};
+  RelationsResult r = EvaluateRelations(t, relations.value());
+  EXPECT_EQ(r.relations, 1U);  // 3.00001 is 4 ms from 3.004: beyond the default 1 ms
+  EXPECT_EQ(r.unmatched, 1U);
+  EXPECT_NEAR(r.trans_abs_mean_m, 0.0, 1e-9);
+  RelationsOptions loose;
+  loose.max_stamp_difference_s = 0.005;
+  r = EvaluateRelations(t, relations.value(), loose);
+  EXPECT_EQ(r.relations, 2U);
+  EXPECT_EQ(r.unmatched, 0U);
 }
 
 }  // namespace

@@ -11,7 +11,6 @@ EnvironmentOptions TinyOptions() {
   EnvironmentOptions o;
   o.scenario = testing::WriteTinyScenario("env");
   o.episode_steps = 15;
-  o.filter = {1, 1};
   o.reward.kind = RewardKind::kPrivileged;
   return o;
 }

@@ -5,12 +5,14 @@
 #include <torch/torch.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
+#include "common/source_paths.h"
 #include "nn/torch_model/doa_torch_model.h"
 #include "nn/train/export.h"
 #include "nn/train/ppo.h"
@@ -30,7 +32,6 @@ TrainConfig TinyConfig(const std::string& run_dir, const std::string& scenario) 
   c.workers = 2;
   c.episodes_per_iteration = 2;
   c.environment.episode_steps = 20;
-  c.environment.filter = {1, 1};
   // A clear signal for a short run: every unit of a costs 0.3 per step.
   c.environment.reward.kind = RewardKind::kPrivileged;
   c.environment.reward.action_cost = 0.3;
@@ -220,6 +221,56 @@ TEST(TrainSmokeTest, TheGainDeadZoneAndLabelGateAreOptionsTheRunRecords) {
   EXPECT_FALSE(ParseTrainCommand({"--run-dir", "x", "--gain-deadzone", "-1"}).ok());
 }
 
+// A recipe file is the flags it lists (key = flag without "--"); the command line overrides it;
+// a key that is not a flag, a switch given a value, or the run folder inside a recipe is an
+// error naming the key. The shipped recipe parses.
+TEST(TrainSmokeTest, ARecipeIsTheFlagsItListsAndTheCommandLineOverridesIt) {
+  auto flags = RecipeFlags(
+      "seed = 7\nregret-log = true\ngain-when-degenerate = false\nlr = 0.001\n"
+      "stage1-scenes = [\"a\", \"b\"]\nnormalization = \"minor-axis-scale\"\n",
+      "r.toml");
+  ASSERT_TRUE(flags.ok()) << flags.error().message;
+  const std::vector<std::string> expected = {"--seed",
+                                             "7",
+                                             "--regret-log",
+                                             "--lr",
+                                             "0.001",
+                                             "--stage1-scenes",
+                                             "a,b",
+                                             "--normalization",
+                                             "minor-axis-scale"};
+  std::vector<std::string> sorted = *flags;
+  EXPECT_EQ(sorted.size(), expected.size());
+  for (const std::string& f : expected) {
+    EXPECT_NE(std::find(sorted.begin(), sorted.end(), f), sorted.end()) << f;
+  }
+  for (const auto& [text, key] :
+       {std::pair{"regret-log = 3\n", "regret-log"}, std::pair{"seed = true\n", "seed"},
+        std::pair{"run-dir = \"x\"\n", "run-dir"},
+        std::pair{"stage1-scenes = [1]\n", "stage1-scenes"}}) {
+    auto bad = RecipeFlags(text, "r.toml");
+    ASSERT_FALSE(bad.ok()) << text;
+    EXPECT_NE(bad.error().message.find(key), std::string::npos) << bad.error().message;
+  }
+  const std::string dir = ::testing::TempDir() + "/recipe";
+  std::filesystem::create_directories(dir);
+  { std::ofstream(dir + "/r.toml") << "seed = 7\nlr = 0.001\nbogus = 1\n"; }
+  auto unknown = ParseTrainCommand({"--run-dir", "x", "--recipe", dir + "/r.toml"});
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.error().message.find("--bogus"), std::string::npos) << unknown.error().message;
+  { std::ofstream(dir + "/r.toml") << "seed = 7\nlr = 0.001\n"; }
+  auto overridden =
+      ParseTrainCommand({"--run-dir", "x", "--recipe", dir + "/r.toml", "--seed", "9"});
+  ASSERT_TRUE(overridden.ok()) << overridden.error().message;
+  EXPECT_EQ(overridden->config.seed, 9U);
+  EXPECT_EQ(overridden->config.ppo.learning_rate, 0.001);
+  auto shipped =
+      ParseTrainCommand({"--run-dir", "x", "--recipe",
+                         std::string(SourceDirectory()) + "/nn/train/shipped-recipe.toml"});
+  ASSERT_TRUE(shipped.ok()) << shipped.error().message;
+  EXPECT_TRUE(shipped->config.environment.reward.regret_log);
+}
+
 // The optimiser steps of every batch, from updates.csv's last column.
 std::vector<int> MinibatchesPerBatch(const std::string& run_dir) {
   std::ifstream in(run_dir + "/updates.csv");
@@ -365,7 +416,6 @@ TEST(TrainSmokeTest, TheProbeFitsTheLabelsOfARoomAndACorridor) {
   options.test_scenes = {};
   options.actions = {0.5};
   options.episodes = 2;
-  options.environment.filter = FilterSettings{1, 1};
   options.environment.episode_steps = 12;
   options.epochs = 60;
   options.workers = 2;

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -20,7 +21,11 @@
 namespace doa::agent_eval {
 
 std::vector<std::string> AllMethods() {
-  return {"off", "hessian", "network", "network-fixed", "oracle"};
+  return {"odometry", "along-track", "off", "hessian", "network", "network-fixed", "oracle"};
+}
+
+bool IsFilterMethod(const std::string& method) {
+  return method != "odometry" && method != "along-track";
 }
 
 namespace {
@@ -71,12 +76,53 @@ Result<std::unique_ptr<slam::DegeneracySource>> MakeSource(const std::string& me
     if (!s) return s.error();
     return std::unique_ptr<slam::DegeneracySource>(std::move(*s));
   }
-  return Error{
-      fmt::format("unknown method '{}' (off|hessian|network|network-fixed|oracle)", method)};
+  return Error{fmt::format(
+      "unknown method '{}' (odometry|along-track|off|hessian|network|network-fixed|oracle)",
+      method)};
+}
+
+// The wheel odometry at every scan (the frames' odometry poses, what doa-sim odometry decodes
+// from a replay's CAN frames), or the along-track limit: the odometry's position error kept
+// only along the ground-truth path's direction, nothing across it and no heading error — what
+// the best fusion in a featureless corridor could reach (the scan fixes the lateral position
+// and the heading, the wheels the position along the corridor). Both start on the first
+// ground-truth pose, as the shared-start ATE puts every estimate.
+Trajectory BaselineTrajectory(const std::string& method, const Recording& rec) {
+  Trajectory out;
+  out.reserve(rec.frames.size());
+  const Pose2D start =
+      Compose(rec.frames.front().true_pose, Inverse(rec.frames.front().odometry_pose));
+  for (const sim::SimFrame& f : rec.frames) {
+    const Pose2D odometry = Compose(start, f.odometry_pose);
+    Pose2D pose = odometry;
+    if (method == "along-track") {
+      const Pose2D& truth = f.true_pose;
+      const double tx = std::cos(truth.yaw_rad);
+      const double ty = std::sin(truth.yaw_rad);
+      const double along = (odometry.x_m - truth.x_m) * tx + (odometry.y_m - truth.y_m) * ty;
+      pose = {truth.x_m + along * tx, truth.y_m + along * ty, truth.yaw_rad};
+    }
+    out.push_back({NsToSeconds(f.stamp_ns), pose});
+  }
+  return out;
+}
+
+Result<MethodResult> RunBaseline(const std::string& method, const Recording& rec) {
+  MethodResult r;
+  r.scenario = rec.scenario.name;
+  r.seed = rec.seed;
+  r.method = method;
+  Result<eval::AteResult> ate = eval::EvaluateAte(BaselineTrajectory(method, rec), rec.truth);
+  if (!ate) return Error{fmt::format("{} {}: {}", rec.scenario.name, method, ate.error().message)};
+  r.ate_rmse_m = ate->shared_start.rmse_m;
+  r.max_x_m = ate->shared_start.max_x_m;
+  r.max_y_m = ate->shared_start.max_y_m;
+  return r;
 }
 
 Result<MethodResult> RunMethod(const std::string& method, const EvalOptions& options,
                                const Recording& rec) {
+  if (!IsFilterMethod(method)) return RunBaseline(method, rec);
   Result<std::unique_ptr<slam::DegeneracySource>> source = MakeSource(method, options, rec);
   if (!source) return source.error();
   slam::FilterConfig config = train::SimulationFilterConfig(rec.scenario, options.filter);
@@ -84,6 +130,7 @@ Result<MethodResult> RunMethod(const std::string& method, const EvalOptions& opt
   if (options.fusion_score_tolerance >= 0.0) {
     config.fusion_score_tolerance = options.fusion_score_tolerance;
   }
+  if (options.fusion) config.fusion = *options.fusion;
   if (method == "hessian") config.matcher.compute_hessian = true;
   Result<std::unique_ptr<slam::ParticleFilter>> filter =
       slam::ParticleFilter::Create(config, options.filter_seed);
@@ -192,7 +239,7 @@ std::string FormatTables(const std::vector<MethodResult>& results) {
     rule += "---|---|---|";
   }
   for (const std::string& m : methods) {
-    if (m != "off" && m != "oracle") {
+    if (DecidesDegeneracy(m)) {
       out += fmt::format(" {} detect |", m);
       rule += "---|";
     }
@@ -206,7 +253,7 @@ std::string FormatTables(const std::vector<MethodResult>& results) {
                : " – | – | – |";
     }
     for (const std::string& m : methods) {
-      if (m == "off" || m == "oracle") continue;
+      if (!DecidesDegeneracy(m)) continue;
       const MethodResult* r = find(k, m);
       out += r ? fmt::format(" {:.3f} |", r->detection_ratio) : " – |";
     }

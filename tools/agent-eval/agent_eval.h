@@ -7,17 +7,24 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/result.h"
 #include "nn/train/environment.h"
+#include "slam/filter_config.h"
+#include "slam/operating_point.h"
 #include "tools/agent-eval/method_result.h"
 
 namespace doa::agent_eval {
 
-// off | hessian | network | network-fixed | oracle
+// odometry | along-track | off | hessian | network | network-fixed | oracle. The first two are
+// baselines without the filter: the wheel odometry alone, and the along-track limit (the
+// odometry's position error along the ground-truth path's direction only: what the best fusion
+// in a featureless corridor could reach, the scan fixing the lateral position and the heading).
 std::vector<std::string> AllMethods();
+bool IsFilterMethod(const std::string& method);
 
 struct EvalOptions {
   std::vector<std::string> scenarios;
@@ -25,10 +32,13 @@ struct EvalOptions {
   std::vector<std::uint64_t> seeds = {0};
   std::vector<std::string> methods = AllMethods();
   std::string weights_path;  // for network / network-fixed
-  train::FilterSettings filter;
+  // The filter's operating point (the [slam] tables of config/doa-slamd.toml by default); the
+  // scenario supplies the lidar mount.
+  slam::FilterConfig filter = slam::OperatingPoint();
   std::uint64_t filter_seed = 42;
   double detection_threshold = 0.75;
   double oracle_factor = 0.9;
+  std::optional<slam::FusionMode> fusion;  // unset: the filter configuration's
   // FilterConfig::fusion_score_tolerance; negative = the filter's default (what the robot runs).
   double fusion_score_tolerance = -1.0;
   int threads = 2;  // methods of one scenario run in parallel

@@ -1,37 +1,18 @@
-// doa-agent-eval: the DOA agent's evaluation table (tools/agent-eval/README.md).
-//   doa-agent-eval [--weights FILE.doaw] [--scenarios A,B] [--seeds 0,1001] [--methods M,N]
-//                  [--beam-step K] [--register-beam-step K] [--filter-seed S] [--threads N] [--out
-//                  DIR] [--quiet]
-// Prints the Markdown tables; --out also writes DIR/table.md and DIR/results.csv.
+// doa-agent-eval: the DOA agent's evaluation table (tools/agent-eval/README.md). Prints the
+// Markdown tables; --out also writes DIR/table.md and DIR/results.csv.
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "common/atomic_file.h"
 #include "common/comma_list.h"
+#include "common/command_line.h"
 #include "common/source_paths.h"
 #include "sim/scenario.h"
+#include "slam/fusion.h"
 #include "tools/agent-eval/agent_eval.h"
-
-namespace {
-
-constexpr const char* kUsage =
-    "usage: doa-agent-eval [options]\n"
-    "  --weights FILE     .doaw of the agent (default nn/models/doa-agent.doaw in the source "
-    "tree)\n"
-    "  --scenarios A,B    default: every eval-* scenario\n"
-    "  --seeds S,T        simulator seeds; 0 = the scenario's own (default 0)\n"
-    "  --methods M,N      off,hessian,network,network-fixed,oracle (default all)\n"
-    "  --beam-step K      match every K-th beam (default: the scenario's [evaluation] hint, 4)\n"
-    "  --register-beam-step K  trace every K-th beam into the map (default 1)\n"
-    "  --filter-seed S    the filter's seed (default 42)\n"
-    "  --fusion-tolerance T  the filter's fusion_score_tolerance (default: FilterConfig's)\n"
-    "  --threads N        methods run in parallel (default 2)\n"
-    "  --out DIR          also write DIR/table.md and DIR/results.csv\n"
-    "  --quiet            no per-run progress lines\n";
-
-}  // namespace
 
 int main(int argc, char** argv) {
   using namespace doa::agent_eval;
@@ -40,56 +21,59 @@ int main(int argc, char** argv) {
   for (const std::string& name : doa::sim::ListScenarios()) {
     if (name.rfind("eval-", 0) == 0) options.scenarios.push_back(name);
   }
+  std::string scenarios;
+  std::vector<std::uint64_t> seeds;
+  std::string methods;
+  std::string fusion;
   std::string out_dir;
-  std::vector<std::string> args(argv + 1, argv + argc);
-  try {
-    for (std::size_t i = 0; i < args.size(); ++i) {
-      const std::string& flag = args[i];
-      if (flag == "--help" || flag == "-h") {
-        std::fputs(kUsage, stdout);
-        return 0;
-      }
-      if (flag == "--quiet") {
-        options.progress = false;
-        continue;
-      }
-      if (i + 1 >= args.size()) {
-        std::fprintf(stderr, "doa-agent-eval: %s needs a value (or is unknown)\n%s", flag.c_str(),
-                     kUsage);
-        return 2;
-      }
-      const std::string& v = args[++i];
-      if (flag == "--weights") {
-        options.weights_path = v;
-      } else if (flag == "--scenarios") {
-        options.scenarios = doa::SplitCommaList(v);
-      } else if (flag == "--seeds") {
-        options.seeds.clear();
-        for (const std::string& s : doa::SplitCommaList(v)) options.seeds.push_back(std::stoull(s));
-      } else if (flag == "--methods") {
-        options.methods = doa::SplitCommaList(v);
-      } else if (flag == "--beam-step") {
-        options.filter.beam_step = std::stoi(v);
-      } else if (flag == "--register-beam-step") {
-        options.filter.register_beam_step = std::stoi(v);
-      } else if (flag == "--fusion-tolerance") {
-        options.fusion_score_tolerance = std::stod(v);
-      } else if (flag == "--filter-seed") {
-        options.filter_seed = std::stoull(v);
-      } else if (flag == "--threads") {
-        options.threads = std::stoi(v);
-      } else if (flag == "--out") {
-        out_dir = v;
-      } else {
-        std::fprintf(stderr, "doa-agent-eval: unknown option %s\n%s", flag.c_str(), kUsage);
-        return 2;
-      }
-    }
-  } catch (const std::exception&) {
-    std::fprintf(stderr, "doa-agent-eval: a numeric option has a bad value\n%s", kUsage);
+  bool quiet = false;
+
+  CLI::App app{
+      "The DOA agent's evaluation table on the simulator's eval-* scenarios: every "
+      "method through the same filter (tools/agent-eval/README.md).",
+      "doa-agent-eval"};
+  app.add_option("--weights", options.weights_path, ".doaw of the agent")->capture_default_str();
+  app.add_option("--scenarios", scenarios,
+                 "comma-separated scenario names (default: every eval-*)");
+  app.add_option("--seeds", seeds, "simulator seeds, comma-separated; 0 = the scenario's own")
+      ->delimiter(',');
+  app.add_option("--methods", methods,
+                 "comma-separated, from odometry,along-track,off,hessian,network,"
+                 "network-fixed,oracle (default all)");
+  std::string config_path = doa::slam::ShippedConfigPath();
+  app.add_option("--config", config_path,
+                 "the filter's settings: the [slam] tables of this file (the robot's operating "
+                 "point)")
+      ->capture_default_str();
+  app.add_option("--filter-seed", options.filter_seed, "the filter's seed")->capture_default_str();
+  app.add_option("--fusion-tolerance", options.fusion_score_tolerance,
+                 "the filter's fusion_score_tolerance (default: FilterConfig's)")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--fusion", fusion, "centroid | covariance | directional (default: the filter's)")
+      ->check(CLI::IsMember({"centroid", "covariance", "directional"}));
+  app.add_option("--oracle-factor", options.oracle_factor,
+                 "a applied by the oracle on revolutions labelled degenerate")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--threads", options.threads, "methods run in parallel")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  app.add_option("--out", out_dir, "also write DIR/table.md and DIR/results.csv");
+  app.add_flag("--quiet", quiet, "no per-run progress lines");
+  if (std::optional<int> code = doa::cli::Parse(app, argc, argv)) return *code;
+
+  doa::Result<doa::slam::FilterConfig> filter = doa::slam::LoadOperatingPoint(config_path);
+  if (!filter) {
+    std::fprintf(stderr, "doa-agent-eval: %s\n", filter.error().message.c_str());
     return 2;
   }
-  if (options.scenarios.empty() || options.seeds.empty() || options.methods.empty()) {
+  options.filter = *filter;
+  if (!scenarios.empty()) options.scenarios = doa::SplitCommaList(scenarios);
+  if (!seeds.empty()) options.seeds = seeds;
+  if (!methods.empty()) options.methods = doa::SplitCommaList(methods);
+  if (!fusion.empty()) options.fusion = doa::slam::ParseFusionMode(fusion);
+  options.progress = !quiet;
+  if (options.scenarios.empty() || options.methods.empty()) {
     std::fputs("doa-agent-eval: nothing to evaluate\n", stderr);
     return 2;
   }
@@ -101,7 +85,8 @@ int main(int argc, char** argv) {
   const std::string table = FormatTables(*results);
   std::fputs(table.c_str(), stdout);
   if (!out_dir.empty()) {
-    std::filesystem::create_directories(out_dir);
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
     for (const auto& [name, text] : {std::pair{std::string("/table.md"), table},
                                      std::pair{std::string("/results.csv"), FormatCsv(*results)}}) {
       if (doa::Status s = doa::WriteFileAtomically(out_dir + name, text); !s.ok()) {

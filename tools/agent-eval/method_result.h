@@ -22,6 +22,12 @@ struct MethodResult {
   double ms_per_update = 0.0;
 };
 
+// Methods that output a degeneracy decision of their own (detection is reported for them):
+// not the baselines (odometry, along-track), not off (a ≡ 0) and not the oracle (the labels).
+inline bool DecidesDegeneracy(const std::string& method) {
+  return method != "off" && method != "oracle" && method != "odometry" && method != "along-track";
+}
+
 // The result of `method` on (scenario, seed), or nullptr.
 inline const MethodResult* FindResult(const std::vector<MethodResult>& results,
                                       const std::string& scenario, std::uint64_t seed,

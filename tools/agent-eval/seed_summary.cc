@@ -26,6 +26,11 @@ std::vector<SeedSummary> SummariseOverSeeds(const std::vector<MethodResult>& res
       const double change = 100.0 * (r.ate_rmse_m / off->ate_rmse_m - 1.0);
       row.min_change_percent = row.seeds == 0 ? change : std::min(row.min_change_percent, change);
       row.max_change_percent = row.seeds == 0 ? change : std::max(row.max_change_percent, change);
+      row.worst_ate_m = row.seeds == 0 ? r.ate_rmse_m : std::max(row.worst_ate_m, r.ate_rmse_m);
+      if (const MethodResult* odometry = FindResult(results, scenario, r.seed, "odometry")) {
+        ++row.seeds_with_odometry;
+        if (r.ate_rmse_m < odometry->ate_rmse_m) ++row.seeds_below_odometry;
+      }
       sum_ate += r.ate_rmse_m;
       sum_off += off->ate_rmse_m;
       sum_detection += r.detection_ratio;
@@ -47,17 +52,24 @@ std::string FormatSeedSummary(const std::vector<SeedSummary>& rows) {
       std::any_of(rows.begin(), rows.end(), [](const SeedSummary& r) { return r.seeds >= 2; });
   if (!several) return {};
   std::string out =
-      "Over the seeds: mean ATE, its change against off's mean ATE on the same seeds, the best "
-      "and worst single seed, mean detection\n\n"
-      "| scenario | method | seeds | mean ATE | off mean ATE | change of mean | best seed | "
-      "worst seed | mean detect |\n|---|---|---|---|---|---|---|---|---|\n";
+      "Over the seeds: mean ATE and the worst seed's, the change of the mean against off's mean "
+      "ATE on the same seeds, the best and worst single seed's change, the seeds whose ATE is "
+      "below odometry's, mean detection\n\n"
+      "| scenario | method | seeds | mean ATE | worst ATE | off mean ATE | change of mean | "
+      "best seed | worst seed | below odometry | mean detect |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const SeedSummary& r : rows) {
     const std::string detection =
-        (r.method == "oracle") ? std::string("–") : fmt::format("{:.3f}", r.mean_detection);
-    out +=
-        fmt::format("| {} | {} | {} | {:.3f} | {:.3f} | {:+.1f} % | {:+.1f} % | {:+.1f} % | {} |\n",
-                    r.scenario, r.method, r.seeds, r.mean_ate_m, r.off_mean_ate_m,
-                    r.mean_change_percent, r.min_change_percent, r.max_change_percent, detection);
+        DecidesDegeneracy(r.method) ? fmt::format("{:.3f}", r.mean_detection) : std::string("–");
+    const std::string below =
+        r.seeds_with_odometry > 0 && r.method != "odometry"
+            ? fmt::format("{} / {}", r.seeds_below_odometry, r.seeds_with_odometry)
+            : std::string("–");
+    out += fmt::format(
+        "| {} | {} | {} | {:.3f} | {:.3f} | {:.3f} | {:+.1f} % | {:+.1f} % | {:+.1f} % | {} | {} "
+        "|\n",
+        r.scenario, r.method, r.seeds, r.mean_ate_m, r.worst_ate_m, r.off_mean_ate_m,
+        r.mean_change_percent, r.min_change_percent, r.max_change_percent, below, detection);
   }
   return out;
 }

@@ -21,7 +21,12 @@ struct SeedSummary {
   double mean_change_percent = 0.0;  // 100 · (mean ATE / off's mean ATE − 1)
   double min_change_percent = 0.0;   // best single seed
   double max_change_percent = 0.0;   // worst single seed
+  double worst_ate_m = 0.0;          // the largest single-seed ATE
   double mean_detection = 0.0;
+  // Seeds with an `odometry` result, and of those the seeds where this method's ATE is below
+  // it (issue 21: in the featureless corridor the filter must beat the wheels on every seed).
+  std::size_t seeds_with_odometry = 0;
+  std::size_t seeds_below_odometry = 0;
 };
 
 // One row per (scenario, method other than off), in order of appearance; only scenarios with

@@ -25,6 +25,7 @@
 #include "tools/offline/cloud_stats_recorder.h"
 #include "tools/offline/offline_options.h"
 #include "tools/offline/replay_folder_reader.h"
+#include "tools/offline/update_trace.h"
 
 namespace {
 
@@ -85,6 +86,9 @@ int main(int argc, char** argv) {
   slam::DegeneracySource& degeneracy =
       recorder ? static_cast<slam::DegeneracySource&>(*recorder) : *source.value();
 
+  std::unique_ptr<offline::UpdateTrace> trace;
+  if (opt.trace_updates) trace = std::make_unique<offline::UpdateTrace>();
+
   auto filter_or = slam::ParticleFilter::Create(opt.filter, opt.seed);
   if (!filter_or.ok()) return Fail("configuration: " + filter_or.error().message);
   slam::ParticleFilter& filter = *filter_or.value();
@@ -113,7 +117,14 @@ int main(int argc, char** argv) {
     const std::int64_t t0 = MonotonicNowNs();
     const std::int64_t c0 = ThreadCpuNs();
     double a = 0.0;
-    const bool updated = filter.ProcessReading(reading->scan, reading->odometry, degeneracy, &a);
+    // ProcessReading's two phases, so that --trace-updates sees the record and the outcome.
+    const bool updated = filter.AddReading(reading->scan, reading->odometry);
+    if (updated) {
+      const slam::UpdateOutcome outcome =
+          filter.CompleteUpdate(degeneracy.FactorFor(filter.PendingUpdate()));
+      a = outcome.degeneracy_factor;
+      if (trace) trace->Add(filter.PendingUpdate(), outcome);
+    }
     if (updated) {
       update_ms.push_back(static_cast<double>(MonotonicNowNs() - t0) * 1e-6);
       update_cpu_ms.push_back(static_cast<double>(ThreadCpuNs() - c0) * 1e-6);
@@ -146,6 +157,11 @@ int main(int argc, char** argv) {
       return Fail(s.error().message);
     }
   }
+  if (trace) {
+    if (Status s = WriteFileAtomically(opt.out_dir + "/updates.csv", trace->csv()); !s.ok()) {
+      return Fail(s.error().message);
+    }
+  }
   if (!opt.no_map) {
     if (Status s = slam::WriteMapFiles(filter.BestMap(), opt.out_dir + "/map"); !s.ok()) {
       return Fail(s.error().message);
@@ -154,13 +170,16 @@ int main(int argc, char** argv) {
   const slam::FilterStats stats = filter.Stats();
   std::printf(
       "log=%s particles=%d seed=%llu doa=%s resamples=%llu mean_neff=%.2f "
-      "stamps_backwards=%zu tiles=%zu cpu_ms_per_update_p50=%.2f cpu_ms_per_update_p99=%.2f "
-      "load_avg_1m=%.2f\n",
+      "stamps_backwards=%zu tiles=%zu evaluations_per_match=%.1f cpu_ms_per_update_p50=%.2f "
+      "cpu_ms_per_update_p99=%.2f load_avg_1m=%.2f\n",
       opt.log_path.c_str(), opt.filter.particles, static_cast<unsigned long long>(opt.seed),
       opt.doa.c_str(), static_cast<unsigned long long>(stats.resamples),
       stats.updates > 0 ? stats.neff_sum / static_cast<double>(stats.updates) : 0.0,
-      reader.stamps_backwards(), stats.tiles_allocated, Percentile(update_cpu_ms, 0.5),
-      Percentile(update_cpu_ms, 0.99), LoadAverage());
+      reader.stamps_backwards(), stats.tiles_allocated,
+      stats.updates > 0 ? static_cast<double>(stats.match_evaluations) /
+                              static_cast<double>(stats.updates * filter.ParticleCount())
+                        : 0.0,
+      Percentile(update_cpu_ms, 0.5), Percentile(update_cpu_ms, 0.99), LoadAverage());
   std::printf(
       "updates=%zu scans=%zu wall_s=%.2f ms_per_update_p50=%.2f ms_per_update_p99=%.2f "
       "peak_rss_mb=%.1f\n",

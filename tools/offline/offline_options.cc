@@ -5,10 +5,13 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <string_view>
 
 #include "nn/factor_source/network_source.h"
 #include "slam/filter_config_toml.h"
+#include "slam/fusion.h"
+#include "slam/operating_point.h"
 #include "tools/offline/replay_folder_reader.h"
 
 namespace doa::offline {
@@ -18,6 +21,7 @@ std::string Usage() {
   --log FILE|DIR        CARMEN log (.clf or .clf.gz), or a replay folder (read through the drivers)
   --out DIR             writes trajectory.tum, factor.csv, map.pgm, map.yaml, map.png
   --config FILE         TOML file with [slam] settings (slam/README.md); flags override it
+                        (default: the robot's operating point, config/doa-slamd.toml)
   --particles N         number of particles (default 30)
   --seed S              random seed (default 42)
   --doa NAME            degeneracy source: off|hessian|oracle|network (default off)
@@ -26,12 +30,10 @@ std::string Usage() {
   --engine float|fixed  inference engine of --doa network (default float)
   --hessian-threshold X threshold of the hessian rule (default 0.7)
   --oracle-factor X     a applied by the oracle on degenerate labels (default 0.9)
-  --fusion MODE         centroid (eq. 12) | covariance (covariance-weighted form)
+  --fusion MODE         centroid (eq. 12) | covariance (covariance-weighted form) | directional
   --linear-update M     linear travel between updates, m (default 1.0)
   --angular-update RAD  angular travel between updates, rad (default 0.5)
   --temporal-update S   also update after S seconds (default -1: off)
-  --beam-step K         match with every K-th beam (default 1)
-  --register-beam-step K  trace every K-th beam into the map (default 1)
   --max-range M         sensor range limit, m (default: scan max - 0.01)
   --max-urange M        range used for mapping and matching, m (default: max range)
   --no-return-clears B  true: no-return beams clear free space up to the usable range
@@ -39,6 +41,7 @@ std::string Usage() {
   --max-scans N         stop after N scans
   --no-map              do not write the map files
   --cloud-stats         also write clouds.csv: size and shape of every update's particle clouds
+  --trace-updates       also write updates.csv: per update and particle p_u, p_z, kept pose, weight
   --quiet               no progress display
 )";
 }
@@ -69,7 +72,15 @@ Status ParseInteger(std::string_view flag, std::string_view text, T& out) {
 Result<Options> ParseOptions(int argc, char** argv) {
   Options o;
   std::vector<std::string_view> args(argv + 1, argv + argc);
-  // The config file first, so that flags override it.
+  // The config file first, so that flags override it; without --config, the robot's operating
+  // point (config/doa-slamd.toml, slam/operating_point.h).
+  bool config_given = false;
+  for (const std::string_view a : args) config_given = config_given || a == "--config";
+  if (!config_given) {
+    if (Status s = slam::LoadFilterConfigFile(slam::ShippedConfigPath(), o.filter); !s.ok()) {
+      return s.error();
+    }
+  }
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--config") {
       if (i + 1 >= args.size()) return Error{"--config needs a value"};
@@ -90,6 +101,10 @@ Result<Options> ParseOptions(int argc, char** argv) {
     }
     if (flag == "--cloud-stats") {
       o.cloud_stats = true;
+      continue;
+    }
+    if (flag == "--trace-updates") {
+      o.trace_updates = true;
       continue;
     }
     if (flag == "--quiet") {
@@ -126,12 +141,11 @@ Result<Options> ParseOptions(int argc, char** argv) {
     } else if (flag == "--oracle-factor") {
       s = ParseDouble(flag, v, o.source_options.oracle_factor);
     } else if (flag == "--fusion") {
-      if (v == "centroid") {
-        o.filter.fusion = slam::FusionMode::kCentroidShift;
-      } else if (v == "covariance") {
-        o.filter.fusion = slam::FusionMode::kCovarianceWeighted;
+      if (const std::optional<slam::FusionMode> mode = slam::ParseFusionMode(v)) {
+        o.filter.fusion = *mode;
       } else {
-        s = Error{fmt::format("--fusion: expected centroid or covariance, got '{}'", v)};
+        s = Error{
+            fmt::format("--fusion: expected centroid, covariance or directional, got '{}'", v)};
       }
     } else if (flag == "--linear-update") {
       s = ParseDouble(flag, v, o.filter.linear_update_m);
@@ -139,10 +153,6 @@ Result<Options> ParseOptions(int argc, char** argv) {
       s = ParseDouble(flag, v, o.filter.angular_update_rad);
     } else if (flag == "--temporal-update") {
       s = ParseDouble(flag, v, o.filter.temporal_update_s);
-    } else if (flag == "--beam-step") {
-      s = ParseInteger(flag, v, o.filter.matcher.beam_step);
-    } else if (flag == "--register-beam-step") {
-      s = ParseInteger(flag, v, o.filter.register_beam_step);
     } else if (flag == "--max-range") {
       s = ParseDouble(flag, v, o.filter.max_range_m);
     } else if (flag == "--no-return-clears") {

@@ -23,7 +23,8 @@ struct Options {
   slam::FilterConfig filter;
   std::size_t max_scans = 0;  // 0 = all
   bool no_map = false;
-  bool cloud_stats = false;  // --cloud-stats: DIR/clouds.csv, slam/cloud_statistics.h per update
+  bool cloud_stats = false;    // --cloud-stats: DIR/clouds.csv, slam/cloud_statistics.h per update
+  bool trace_updates = false;  // --trace-updates: DIR/updates.csv, one row per particle per update
   bool quiet = false;
   bool help = false;
 };
