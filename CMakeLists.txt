@@ -30,7 +30,7 @@ if(DOA_BUILD_TESTS)
 endif()
 
 # One folder per concept; each folder's CMakeLists.txt declares its own targets.
-foreach(dir common drivers slam nn sim daemon tools tests bench)
+foreach(dir common drivers mcap slam nn sim daemon tools tests bench)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt")
     add_subdirectory(${dir})
   endif()

@@ -7,6 +7,20 @@ find_package(spdlog REQUIRED)
 find_package(ZLIB REQUIRED)
 pkg_check_modules(LIBSERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 pkg_check_modules(TOMLPLUSPLUS REQUIRED IMPORTED_TARGET tomlplusplus)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+
+# The live view's WebSocket stack, header-only (Debian: libwebsocketpp-dev, libasio-dev,
+# nlohmann-json3-dev; the headers are the same for both arches). websocketpp 0.8.2 does not
+# compile as C++20, so only daemon/liveview/ws_transport.cc includes it, built as C++17.
+find_path(WEBSOCKETPP_INCLUDE_DIR websocketpp/server.hpp REQUIRED)
+find_path(ASIO_INCLUDE_DIR asio.hpp REQUIRED)
+find_path(NLOHMANN_JSON_INCLUDE_DIR nlohmann/json.hpp REQUIRED)
+add_library(doa_websocketpp INTERFACE)
+target_include_directories(doa_websocketpp SYSTEM INTERFACE ${WEBSOCKETPP_INCLUDE_DIR}
+                                                           ${ASIO_INCLUDE_DIR})
+target_compile_definitions(doa_websocketpp INTERFACE ASIO_STANDALONE)
+add_library(doa_nlohmann_json INTERFACE)
+target_include_directories(doa_nlohmann_json SYSTEM INTERFACE ${NLOHMANN_JSON_INCLUDE_DIR})
 
 if(DOA_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -2,6 +2,8 @@
 
 #include <filesystem>
 
+#include "mcap/robot_log.h"
+
 namespace doa::offline {
 
 bool IsReplayFolder(const std::string& path) {
@@ -15,6 +17,13 @@ bool IsReplayFolder(const std::string& path) {
 
 Result<LogReader> LogReader::Open(const std::string& path) {
   LogReader reader;
+  if (mcap::IsMcapPath(path)) {
+    auto recording = mcap::McapLogReader::Open(path);
+    if (!recording.ok()) return recording.error();
+    reader.mcap_ = std::move(recording.value());
+    reader.joined_ = std::make_unique<sim::JoinedScan>();
+    return reader;
+  }
   if (IsReplayFolder(path)) {
     auto replay = sim::ReplayFolderReader::Open(path);
     if (!replay.ok()) return replay.error();
@@ -30,12 +39,13 @@ Result<LogReader> LogReader::Open(const std::string& path) {
 
 Result<bool> LogReader::Next(carmen::LaserReading& out) {
   if (carmen_) return carmen_->Next(out);
-  auto next = replay_->Next(*joined_);
+  auto next = mcap_ ? mcap_->Next(*joined_) : replay_->Next(*joined_);
   if (!next.ok()) return next.error();
   if (!next.value()) return false;
   out.scan = joined_->scan;
   out.odometry = joined_->odometry_pose;
-  out.laser_pose = Compose(joined_->odometry_pose, replay_->laser_mount());
+  out.laser_pose =
+      Compose(joined_->odometry_pose, mcap_ ? mcap_->laser_mount() : replay_->laser_mount());
   out.line = ++readings_;
   return true;
 }

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "common/result.h"
+#include "mcap/mcap_log_reader.h"
 #include "sim/replay_reader.h"
 #include "tools/carmen/carmen_reader.h"
 
@@ -20,7 +21,7 @@ bool IsReplayFolder(const std::string& path);
 
 class LogReader {
  public:
-  // A replay folder (IsReplayFolder) or a CARMEN .clf / .clf.gz file.
+  // A replay folder (IsReplayFolder), a recording (FILE.mcap) or a CARMEN .clf / .clf.gz file.
   static Result<LogReader> Open(const std::string& path);
 
   // Next reading: scan, odometry at scan.first_stamp_ns, laser pose; false at the end.
@@ -30,6 +31,7 @@ class LogReader {
  private:
   std::optional<carmen::CarmenReader> carmen_;
   std::unique_ptr<sim::ReplayFolderReader> replay_;
+  std::unique_ptr<mcap::McapLogReader> mcap_;
   std::unique_ptr<sim::JoinedScan> joined_;
   std::size_t readings_ = 0;
 };

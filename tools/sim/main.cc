@@ -1,6 +1,7 @@
 // doa-sim: the simulator's command line.
-//   doa-sim run --scenario NAME|FILE --out DIR [--seed S] [--quiet]
-//       simulates the scenario and writes a replay folder (docs/replay-format.md); progress on
+//   doa-sim run --scenario NAME|FILE --out DIR [--seed S] [--quiet] [--mcap FILE.mcap]
+//       simulates the scenario and writes a replay folder (docs/replay-format.md), and with
+//       --mcap the same run as a recording (mcap/README.md); progress on
 //       stderr; the last stdout line is the machine-readable summary
 //       `scenario=… seed=… scans=… degenerate_scans=… duration_s=… route_length_m=…
 //        lidar_packets=… can_frames=… wall_s=… realtime_ratio=… out=…`
@@ -20,6 +21,7 @@
 
 #include "common/monotonic_clock.h"
 #include "common/tum_trajectory.h"
+#include "mcap/folder_to_mcap.h"
 #include "sim/replay_reader.h"
 #include "sim/replay_writer.h"
 #include "sim/scenario.h"
@@ -31,7 +33,7 @@ using doa::sim::LoadScenario;
 
 int Usage(std::FILE* out) {
   std::fputs(
-      "usage: doa-sim run --scenario NAME|FILE --out DIR [--seed S] [--quiet]\n"
+      "usage: doa-sim run --scenario NAME|FILE --out DIR [--seed S] [--quiet] [--mcap FILE.mcap]\n"
       "       doa-sim list\n"
       "       doa-sim check --scenario NAME|FILE\n"
       "       doa-sim odometry --replay DIR --out FILE.tum\n",
@@ -43,6 +45,7 @@ struct Args {
   std::string scenario;
   std::string replay;
   std::string out;
+  std::string mcap;
   std::optional<std::uint64_t> seed;
   bool quiet = false;
 };
@@ -64,6 +67,8 @@ bool ParseArgs(int argc, char** argv, Args& args) {
       if (!value(args.replay)) return false;
     } else if (flag == "--out") {
       if (!value(args.out)) return false;
+    } else if (flag == "--mcap") {
+      if (!value(args.mcap)) return false;
     } else if (flag == "--seed") {
       std::string text;
       if (!value(text)) return false;
@@ -121,6 +126,13 @@ int Run(const Args& args) {
   if (!summary) {
     std::fprintf(stderr, "doa-sim: %s\n", summary.error().message.c_str());
     return 1;
+  }
+  if (!args.mcap.empty()) {
+    auto recording = doa::mcap::ConvertReplayFolder(args.out, args.mcap);
+    if (!recording) {
+      std::fprintf(stderr, "doa-sim: %s\n", recording.error().message.c_str());
+      return 1;
+    }
   }
   std::printf(
       "scenario=%s seed=%llu scans=%llu degenerate_scans=%llu duration_s=%.3f "
