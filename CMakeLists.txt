@@ -23,6 +23,7 @@ add_compile_options(-ffp-contract=off)
 
 include(DoaWarnings)
 include(DoaTargets)
+include(DoaEmbed)
 include(DoaDependencies)
 
 if(DOA_BUILD_TESTS)

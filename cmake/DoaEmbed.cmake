@@ -2,7 +2,7 @@
 # compiles the files' bytes into `lib` as a table the code looks up by file name:
 #   std::span<const doa::EmbeddedFile> Namespace::Function();
 # (common/embedded_file.h). Changing a file regenerates the table.
-set(DOA_EMBED_SCRIPT ${CMAKE_CURRENT_LIST_DIR}/DoaEmbedScript.cmake)
+set(DOA_EMBED_SCRIPT ${CMAKE_CURRENT_LIST_DIR}/DoaEmbedScript.cmake CACHE INTERNAL "")
 
 function(doa_embed_files)
   cmake_parse_arguments(ARG "" "TARGET;OUTPUT;FUNCTION" "FILES" ${ARGN})

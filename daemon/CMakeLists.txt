@@ -7,11 +7,15 @@ doa_library(NAME doa_daemon_base
           control_client.cc realtime.cc health.cc
   PUBLIC_DEPS doa::common fmt::fmt Threads::Threads)
 
+add_subdirectory(liveview)
+add_subdirectory(record)
+
 doa_library(NAME doa_daemon
   SOURCES config.cc config_table.cc map_store.cc inputs.cc lidar_reader.cc odometry_reader.cc
           slam_worker.cc daemon.cc command_line.cc
+          liveview/liveview_config.cc record/record_config.cc record/record_setup.cc
   DEPS PkgConfig::TOMLPLUSPLUS spdlog::spdlog doa::nn_factor_source doa::m10p_io
-       doa::m10p_serial doa::can_odom_io
+       doa::m10p_serial doa::can_odom_io doa::liveview doa::daemon_record
   PUBLIC_DEPS doa::daemon_base doa::slam doa::slam_toml doa::m10p doa::can_odom)
 
 doa_executable(NAME doa-slamd SOURCES main.cc DEPS doa::daemon)

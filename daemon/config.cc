@@ -177,6 +177,8 @@ Result<DaemonConfig> ParseConfig(const std::string& text, const std::string& sou
   ReadSection(root, "doa", [&](ConfigTable& t) { ReadDoa(t, config.doa); });
   ReadSection(root, "output", [&](ConfigTable& t) { ReadOutput(t, config.output); });
   ReadSection(root, "realtime", [&](ConfigTable& t) { ReadRealtime(t, config.realtime); });
+  ReadSection(root, "liveview", [&](ConfigTable& t) { ReadLiveViewConfig(t, config.liveview); });
+  ReadSection(root, "record", [&](ConfigTable& t) { ReadRecordConfig(t, config.record); });
   ReadSection(root, "daemon", [&](ConfigTable& t) { ReadDaemon(t, config); });
   root.Skip("slam");  // below
   if (Status status = root.Finish(); !status) return status.error();

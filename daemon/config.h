@@ -7,6 +7,8 @@
 #include <string>
 
 #include "common/result.h"
+#include "daemon/liveview/liveview_config.h"
+#include "daemon/record/record_config.h"
 #include "slam/filter_config.h"
 
 namespace doa::daemon {
@@ -140,6 +142,8 @@ struct DaemonConfig {
   DoaConfig doa;
   OutputConfig output;
   RealtimeConfig realtime;
+  LiveViewConfig liveview;  // [liveview]
+  RecordConfig record;      // [record]
   // [daemon]
   std::uint64_t seed = 42;          // the particle filter's seed
   std::string log_level = "info";   // trace, debug, info, warn, error, off

@@ -23,9 +23,11 @@
 #include "daemon/control_server.h"
 #include "daemon/health.h"
 #include "daemon/lidar_reader.h"
+#include "daemon/liveview/live_view.h"
 #include "daemon/map_store.h"
 #include "daemon/odometry_reader.h"
 #include "daemon/realtime.h"
+#include "daemon/record/record_setup.h"
 #include "daemon/sd_notify.h"
 #include "daemon/slam_worker.h"
 #include "daemon/stop_signals.h"
@@ -124,6 +126,10 @@ class Daemon final : public ControlServer::Handler {
   std::unique_ptr<LidarReader> lidar_;
   std::unique_ptr<OdometryReader> odometry_reader_;
   std::unique_ptr<SlamWorker> slam_;
+  // [record] and [liveview] (null when off); both watch the SLAM thread through observers_.
+  std::unique_ptr<Recorder> recorder_;
+  std::unique_ptr<LiveView> liveview_;
+  SlamObservers observers_;
   std::atomic<bool> stop_threads_{false};
   std::vector<std::thread> threads_;
   std::optional<HealthTracker> tracker_;
@@ -232,6 +238,17 @@ Status Daemon::Start() {
 
   auto inputs = OpenInputs(config_, options_.replay);
   if (!inputs.ok()) return inputs.error();
+  if (config_.record.enabled) {  // a recording that cannot start does not stop the robot
+    auto recorder = Recorder::Start(RecorderOptionsFor(config_, lossless_));
+    if (recorder.ok()) {
+      recorder_ = std::move(*recorder);
+      inputs->lidar = recorder_->WrapLidar(std::move(inputs->lidar));
+      inputs->odometry = recorder_->WrapCan(std::move(inputs->odometry));
+      observers_.Add(recorder_.get());
+    } else {
+      spdlog::error("{} (running without recording)", recorder.error().message);
+    }
+  }
 
   scans_ = std::make_unique<Channel<ReceivedScan>>(
       static_cast<std::size_t>(config_.queues.scan_capacity), PolicyOf(config_.queues.scan_full));
@@ -255,6 +272,20 @@ Status Daemon::Start() {
   slam_options.lossless = lossless_;
   slam_ = std::make_unique<SlamWorker>(*filter_, *source_, *scans_, *odometry_, slam_options,
                                        health_.slam);
+  if (config_.liveview.enabled) {
+    auto view = LiveView::Start(
+        {config_.liveview, config_.filter.laser_mount, std::to_string(MonotonicNowNs())});
+    if (view.ok()) {
+      liveview_ = std::move(*view);
+      observers_.Add(liveview_.get());
+      spdlog::info("live view on ws://{}:{} (Foxglove WebSocket; status page http://{}:{}/)",
+                   config_.liveview.bind_address, liveview_->port(), config_.liveview.bind_address,
+                   liveview_->port());
+    } else {
+      spdlog::error("{} (running without the live view)", view.error().message);
+    }
+  }
+  if (!observers_.empty()) slam_->SetObserver(&observers_);
 
   auto server = ControlServer::Listen(config_.output.socket_path,
                                       static_cast<unsigned>(config_.output.socket_mode),
@@ -328,6 +359,7 @@ void Daemon::PublishScanPose() {
   last_scan_message_ = message;
   last_scan_message_->quality = Quality();
   server_->Broadcast(FormatPoseLine(*last_scan_message_));
+  if (liveview_) liveview_->OnScanPose(message.stamp_ns, message.pose);
 }
 
 // The latest scan pose carried forward by the odometry since its stamp:
@@ -347,6 +379,7 @@ void Daemon::PublishOdometryPose() {
   message.pose = Compose(scan.map_pose, Between(scan.odometry_pose, odometry.pose));
   last_odometry_message_ = message;
   server_->Broadcast(FormatPoseLine(message));
+  if (liveview_) liveview_->OnOdometryPose(message.stamp_ns, message.pose);
 }
 
 std::string Daemon::PoseReply() {
@@ -364,10 +397,11 @@ std::string Daemon::PoseReply() {
 
 std::string Daemon::StatusReply() {
   const std::int64_t now_ns = MonotonicNowNs();
-  return fmt::format("{} pose_quality={} maps_saved={} map_generation={} uptime_s={:.1f}",
+  return fmt::format("{} pose_quality={} maps_saved={} map_generation={} uptime_s={:.1f}{}{}",
                      tracker_->StatusLine(health_, now_ns, OverallState()),
                      PoseQualityName(Quality()), maps_saved_, map_store_->generation(),
-                     NsToSeconds(now_ns - start_ns_));
+                     NsToSeconds(now_ns - start_ns_), liveview_ ? liveview_->StatusFields() : "",
+                     recorder_ ? recorder_->StatusFields() : "");
 }
 
 std::optional<std::string> Daemon::SaveMap(ControlServer::ClientId client,
@@ -417,7 +451,10 @@ void Daemon::Serve(const MapSnapshot& snapshot, bool final_save) {
 }
 
 void Daemon::CollectSnapshot() {
-  if (std::unique_ptr<MapSnapshot> snapshot = slam_->TakeSnapshot()) Serve(*snapshot, false);
+  std::unique_ptr<MapSnapshot> snapshot = slam_->TakeSnapshot();
+  if (!snapshot) return;
+  Serve(*snapshot, false);
+  if (liveview_) liveview_->OnMap(std::make_shared<slam::MapImage>(std::move(snapshot->image)));
 }
 
 void Daemon::TrackHealth(std::int64_t now_ns) {
@@ -479,6 +516,9 @@ void Daemon::StatusTick(std::int64_t now_ns) {
   }
   const std::string line = StatusReply();
   spdlog::debug("{}", line);
+  const bool degraded = OverallState() == "degraded";
+  if (liveview_) liveview_->OnStatus(line, degraded);
+  if (recorder_) recorder_->RecordStatus(line, degraded);
   if (config_.output.status_log) {
     std::ofstream log(config_.output.state_dir + "/status.log", std::ios::app);
     log << line << '\n';
@@ -568,6 +608,9 @@ void Daemon::Loop() {
       if (periodic_request_ == 0) periodic_request_ = slam_->RequestSnapshot();
       advance(next_map_ns, map_period_ns, now_ns);
     }
+    // The live view's map comes from the same snapshots (CollectSnapshot), asked for only
+    // while someone watches /map.
+    if (liveview_ && liveview_->WantsMap(now_ns)) (void)slam_->RequestSnapshot();
     if (slam_->finished()) {
       PublishScanPose();
       stop_reason_ = "the lidar stream ended and every scan is processed";
@@ -594,6 +637,11 @@ int Daemon::Shutdown() {
   Serve(*snapshot, true);  // answers save-map requests still waiting
   TrackHealth(MonotonicNowNs());
   StatusTick(MonotonicNowNs());
+  if (liveview_) liveview_->Stop();
+  if (recorder_) {
+    if (Status s = recorder_->Close(); !s) spdlog::error("{}", s.error().message);
+    spdlog::info("recording closed{}", recorder_->StatusFields());
+  }
   spdlog::info("{}", StatusReply());
   const slam::FilterStats stats = filter_->Stats();
   spdlog::info("stopped: {} readings, {} updates, {} resamples; map {}, trajectory {} poses",

@@ -13,6 +13,8 @@
 #include "drivers/m10p/fd_byte_source.h"
 #include "drivers/m10p/replay_byte_source.h"
 #include "drivers/m10p/serial_byte_source.h"
+#include "mcap/mcap_replay_sources.h"
+#include "mcap/robot_log.h"
 
 namespace doa::daemon {
 namespace {
@@ -27,6 +29,11 @@ Result<Inputs> OpenReplay(const ReplayOptions& replay) {
   clock.stamps = io::StampMode::kRecorded;
   clock.speed = replay.speed;
   clock.start_mono_ns = MonotonicNowNs() + kReplayStartDelayNs;
+  if (mcap::IsMcapPath(replay.folder)) {  // a recording: the same drivers read its messages
+    auto recording = mcap::OpenMcapReplay(replay.folder, clock);
+    if (!recording.ok()) return recording.error();
+    return Inputs{std::move(recording->lidar), std::move(recording->odometry)};
+  }
   auto lidar = m10p::ReplayByteSource::OpenFolder(replay.folder, clock);
   if (!lidar.ok()) return lidar.error();
   // The lidar source maps its first packet's stamp to the start; the CAN log must use the same
@@ -101,12 +108,21 @@ Result<Inputs> OpenInputs(const DaemonConfig& config, const ReplayOptions& repla
 }
 
 Status ApplyReplayMeta(const std::string& folder, bool update_thresholds, DaemonConfig& config) {
-  const std::string path = folder + "/meta.txt";
-  std::ifstream file(path);
-  if (!file) return Error{fmt::format("{}: cannot open (is {} a replay folder?)", path, folder)};
+  const bool recording = mcap::IsMcapPath(folder);
+  const std::string path = recording ? folder : folder + "/meta.txt";
   std::map<std::string, std::string, std::less<>> meta;
+  if (recording) {  // its "doa.replay_meta" record holds the same keys
+    auto values = mcap::ReadReplayMeta(folder);
+    if (!values.ok()) return values.error();
+    meta.insert(values->begin(), values->end());
+  }
+  std::ifstream file;
+  if (!recording) file.open(path);
+  if (!recording && !file) {
+    return Error{fmt::format("{}: cannot open (is {} a replay folder?)", path, folder)};
+  }
   std::string line;
-  while (std::getline(file, line)) {
+  while (!recording && std::getline(file, line)) {
     if (line.empty() || line[0] == '#') continue;
     const std::size_t equals = line.find('=');
     if (equals == std::string::npos) continue;

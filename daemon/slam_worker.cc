@@ -99,7 +99,8 @@ void SlamWorker::Process(const Pose2D& odometry_pose) {
   has_pending_ = false;
   const std::int64_t start_ns = MonotonicNowNs();
   // The two-phase form of ParticleFilter::ProcessReading, to see the update's outcome.
-  if (filter_.AddReading(pending_.scan, odometry_pose)) {
+  const bool updated = filter_.AddReading(pending_.scan, odometry_pose);
+  if (updated) {
     const double factor = source_.FactorFor(filter_.PendingUpdate());
     const slam::UpdateOutcome outcome = filter_.CompleteUpdate(factor);
     health_.updates.Add();
@@ -116,6 +117,11 @@ void SlamWorker::Process(const Pose2D& odometry_pose) {
   latest_.Store({pending_.scan.first_stamp_ns, filter_.BestPose(), odometry_pose, readings_});
   health_.scans_processed.Add();
   health_.last_scan_wall_ns.Set(MonotonicNowNs());
+  if (observer_ != nullptr) {
+    observer_->OnScan({pending_.scan.first_stamp_ns, filter_.BestPose(), odometry_pose, updated,
+                       health_.factor.Get(), health_.neff.Get(), health_.updates.Get(), readings_},
+                      pending_.scan, filter_);
+  }
 }
 
 std::uint64_t SlamWorker::RequestSnapshot() {

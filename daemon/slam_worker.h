@@ -23,6 +23,7 @@
 #include "daemon/lidar_reader.h"
 #include "daemon/odometry_ring.h"
 #include "daemon/seqlock.h"
+#include "daemon/slam_observer.h"
 #include "slam/degeneracy_source.h"
 #include "slam/map_export.h"
 #include "slam/particle_filter.h"
@@ -64,6 +65,8 @@ class SlamWorker {
            const std::atomic<bool>& odometry_ended);
 
   const Seqlock<ScanPose>& latest() const { return latest_; }
+  // Before Run: called after every processed scan (the live view, the recorder).
+  void SetObserver(SlamObserver* observer) { observer_ = observer; }
   bool finished() const { return finished_.load(std::memory_order_acquire); }
 
   // I/O thread: ask for a snapshot (returns the request number), and collect it when ready.
@@ -96,6 +99,7 @@ class SlamWorker {
   std::atomic<std::uint64_t> snapshot_requested_{0};
   std::uint64_t snapshot_served_ = 0;
   std::atomic<MapSnapshot*> snapshot_ready_{nullptr};
+  SlamObserver* observer_ = nullptr;
 };
 
 }  // namespace doa::daemon

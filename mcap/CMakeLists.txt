@@ -8,7 +8,6 @@ doa_library(NAME doa_mcap
   DEPS PkgConfig::ZSTD)
 
 # Foxglove's JSON schemas (mcap/schemas/, from @foxglove/schemas) and doa-slam's own, compiled in.
-include(DoaEmbed)
 doa_library(NAME doa_mcap_robot
   SOURCES robot_log.cc foxglove_json.cc mcap_replay_sources.cc folder_to_mcap.cc
   PUBLIC_DEPS doa::mcap doa::m10p doa::can_odom
