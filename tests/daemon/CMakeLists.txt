@@ -25,3 +25,6 @@ doa_test(NAME daemon_firmware_test SOURCES firmware_test.cc DEPS doa::common)
 if(TEST daemon_replay_test)  # not defined in builds without tests (the fuzz preset)
   set_tests_properties(daemon_replay_test PROPERTIES RUN_SERIAL TRUE)
 endif()
+# The live view without a browser (protocol, grid, config, the server with raw TCP clients).
+doa_test(NAME daemon_liveview_test SOURCES liveview_test.cc
+  DEPS doa::daemon doa::liveview doa_nlohmann_json)

@@ -91,6 +91,8 @@ TEST(Config, ShippedFileStatesTheDefaults) {
   EXPECT_EQ(shipped->doa, empty->doa);
   EXPECT_EQ(shipped->output, empty->output);
   EXPECT_EQ(shipped->realtime, empty->realtime);
+  EXPECT_EQ(shipped->liveview, empty->liveview);
+  EXPECT_EQ(shipped->record, empty->record);
   EXPECT_EQ(shipped->seed, empty->seed);
   EXPECT_EQ(shipped->log_level, empty->log_level);
   EXPECT_EQ(shipped->watchdog_fraction, empty->watchdog_fraction);

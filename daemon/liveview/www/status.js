@@ -140,14 +140,9 @@ function drawMap() {
       context.fillRect(u - 1, v - 1, 2, 2);
     }
   }
-  context.fillStyle = "#1e88e5";
-  for (const [x, y] of particles) {
-    const [u, v] = toCanvas(x, y);
-    context.fillRect(u - 1.5, v - 1.5, 3, 3);
-  }
   if (state.pose) {
     const [u, v] = toCanvas(state.pose.x, state.pose.y);
-    const r = Math.max(6, 0.25 / grid.cell * scale);
+    const r = Math.max(14, (0.3 / grid.cell) * scale);
     context.fillStyle = "#43a047";
     context.strokeStyle = "#1b5e20";
     context.beginPath();
@@ -157,6 +152,11 @@ function drawMap() {
     context.closePath();
     context.fill();
     context.stroke();
+  }
+  context.fillStyle = "#1e88e5";  // the particles on top of the robot they surround
+  for (const [x, y] of particles) {
+    const [u, v] = toCanvas(x, y);
+    context.fillRect(u - 1.5, v - 1.5, 3, 3);
   }
 }
 
