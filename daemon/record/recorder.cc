@@ -115,7 +115,19 @@ class Recorder::Writer {
              std::span<const std::uint8_t> data) {
     if (!writer_) return;
     const std::uint64_t stamp = Unsigned(stamp_ns);
-    if (Status s = writer_->Write(channels_.*channel, stamp, stamp, data); !s) Failed(s);
+    if (Status s = writer_->Write(channels_.*channel, stamp, stamp, data); !s) {
+      Failed(s);
+      return;
+    }
+    if (writer_->stats().file_bytes + writer_->open_chunk_bytes() >=
+        static_cast<std::uint64_t>(options_.config.max_file_mb) << 20) {
+      Rotate(MonotonicNowNs());
+    }
+  }
+
+  void Rotate(std::int64_t now_ns) {
+    if (Status s = CloseFile(); !s) Failed(s);
+    if (Status s = Open(now_ns); !s) Failed(s);
   }
 
   // Time-driven work: the chunk period, rotation.
@@ -128,13 +140,7 @@ class Recorder::Writer {
         return;
       }
     }
-    const bool too_big = writer_->stats().file_bytes + writer_->open_chunk_bytes() >=
-                         static_cast<std::uint64_t>(options_.config.max_file_mb) << 20;
-    const bool too_old = now_ns - opened_ns_ >= SecondsToNs(options_.config.max_file_s);
-    if (too_big || too_old) {
-      if (Status s = CloseFile(); !s) Failed(s);
-      if (Status s = Open(now_ns); !s) Failed(s);
-    }
+    if (now_ns - opened_ns_ >= SecondsToNs(options_.config.max_file_s)) Rotate(now_ns);
   }
 
   void Failed(const Status& status) {

@@ -5,6 +5,8 @@ doa_executable(NAME doa-board-can-probe SOURCES probes/can_probe.cc)
 doa_executable(NAME doa-board-serial-probe SOURCES probes/serial_probe.cc
                DEPS PkgConfig::LIBSERIALPORT ZLIB::ZLIB)
 doa_executable(NAME doa-board-can-player SOURCES player/can_player.cc DEPS doa::can_odom)
+# The HIL stage's --liveview client (a Foxglove WebSocket subscriber for the guest).
+doa_executable(NAME doa-board-liveview-probe SOURCES probes/liveview_probe.cc DEPS doa_nlohmann_json)
 
 # The instruction-budget tool's clock-independent parts (bench/board; doa_board_budgets is
 # defined there, after this folder, which CMake resolves at generate time).

@@ -306,6 +306,15 @@ class Run:
         for key, meta_key in calibration.items():
             if meta_key in meta:
                 overrides[key] = meta[meta_key]
+        if self.args.liveview:
+            # The live view on the guest's loopback with a client connected (the guest's
+            # doa-board-liveview-probe), and the recording on, onto the results disk.
+            overrides.update({("liveview", "enabled"): "true", ("liveview", "port"): "8765",
+                              ("record", "enabled"): "true",
+                              ("record", "directory"): '"/out/daemon/recordings"',
+                              ("record", "min_free_mb"): "0"})
+            params["LIVEVIEW"] = "1"
+            bins.append(self.cross("doa-board-liveview-probe"))
         config = board_config(shipped, overrides)
         config_path = os.path.join(self.work, "doa-slamd.toml")
         with open(config_path, "w", encoding="utf-8") as handle:
@@ -365,7 +374,7 @@ class Run:
                     log(f"guest: gtest-case {' '.join(words[:2])}")
                 if what == "gtest":
                     self.stop_background_feed()
-                if what in ("boot", "can-probe", "serial-probe", "gtest", "daemon",
+                if what in ("boot", "can-probe", "serial-probe", "gtest", "daemon", "liveview-probe",
                             "can-player", "can-player-start", "host-fed", "evidence",
                             "daemon-status", "daemon-log", "done", "warning"):
                     self.results.setdefault(what, []).append(fields)
@@ -498,6 +507,13 @@ class Run:
                 trajectory_compare.anchor(tested, start_pose), truth)["rmse_m"]
             stats["offline_vs_gt_rmse_m"] = trajectory_compare.compare(
                 trajectory_compare.anchor(reference, start_pose), truth)["rmse_m"]
+        if self.args.liveview:
+            probe = (self.results.get("liveview-probe") or [{}])[-1]
+            if probe.get("result") != "pass":
+                self.fail(f"liveview-probe: {probe}")
+            recordings = os.path.join(self.work, "out", "daemon", "recordings")
+            if not os.path.isdir(recordings) or not any(f.endswith(".mcap") for f in os.listdir(recordings)):
+                self.fail(f"no recording in {recordings}")
         if stats["compared"] < 0.9 * len(reference):
             self.fail(f"board trajectory covers {stats['compared']} of {len(reference)} "
                       f"reference poses (scans dropped on the board?)")
@@ -571,6 +587,9 @@ def main():
                         help="longest wait for the daemon to process its queued scans")
     parser.add_argument("--scan-queue", type=int, default=256,
                         help="[queues] scan_capacity on the board (shipped: 4); see README")
+    parser.add_argument("--liveview", action="store_true",
+                        help="run doa-slamd with [liveview] and [record] on and a live-view "
+                             "client connected (the overhead measurement in the README)")
     parser.add_argument("--smp", type=int, default=4)
     parser.add_argument("--tcg-threads", choices=("multi", "single"), default="multi",
                         help="qemu TCG: one host thread per vCPU, or all vCPUs on one thread")

@@ -28,3 +28,6 @@ endif()
 # The live view without a browser (protocol, grid, config, the server with raw TCP clients).
 doa_test(NAME daemon_liveview_test SOURCES liveview_test.cc
   DEPS doa::daemon doa::liveview doa_nlohmann_json)
+# [record]: rotation, disk bound, replay of a recording, SIGTERM / SIGKILL.
+doa_test(NAME daemon_record_test SOURCES record_test.cc
+  DEPS doa::daemon_test_support doa::daemon_record doa::mcap_offline doa::sim fmt::fmt)
