@@ -45,7 +45,7 @@ set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
 # covers every NEEDED entry). Written out instead of dpkg-shlibdeps, which cannot read foreign
 # binaries in a cross build.
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
-    "libc6 (>= 2.36), libstdc++6 (>= 12), libgcc-s1 (>= 3.0), libfmt9 (>= 9.1.0), libspdlog1.10 (>= 1:1.10.0), libtomlplusplus3 (>= 3.3.0), libserialport0 (>= 0.1.1), zlib1g (>= 1:1.2.0)")
+    "libc6 (>= 2.36), libstdc++6 (>= 12), libgcc-s1 (>= 3.0), libfmt9 (>= 9.1.0), libspdlog1.10 (>= 1:1.10.0), libtomlplusplus3 (>= 3.3.0), libserialport0 (>= 0.1.1), zlib1g (>= 1:1.2.0), libzstd1 (>= 1.5.0)")
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS "can-utils")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA
     ${PROJECT_SOURCE_DIR}/daemon/debian/conffiles ${PROJECT_SOURCE_DIR}/daemon/debian/postinst

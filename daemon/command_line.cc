@@ -11,7 +11,8 @@ namespace doa::daemon {
 std::string Usage() {
   return fmt::format(
       "usage: doa-slamd [--config FILE] [--out DIR] [--socket PATH] [--no-realtime]\n"
-      "       doa-slamd --replay DIR --out DIR [--as-fast-as-possible | --speed X] [--config "
+      "       doa-slamd --replay DIR|FILE.mcap --out DIR [--as-fast-as-possible | --speed X] "
+      "[--config "
       "FILE]\n"
       "       doa-slamd --check-config FILE\n"
       "\n"
@@ -22,7 +23,8 @@ std::string Usage() {
       "  --check-config FILE   check FILE, print the first error with its line, exit 0 or 1\n"
       "  --replay DIR          play a replay folder (docs/replay-format.md) through the same\n"
       "                        parsers: m10p.bin paced by m10p.index, odom.candump; no --config\n"
-      "                        needed (meta.txt gives the sensor set-up)\n"
+      "                        needed (meta.txt gives the sensor set-up); or a recording\n"
+      "                        (FILE.mcap, [record]) through the same parsers\n"
       "  --as-fast-as-possible with --replay: no pacing and no drops (deterministic)\n"
       "  --speed X             with --replay: pace at X times real time (default 1)\n"
       "  --out DIR             where map.yaml, trajectory.tum, status.log and the socket go\n"

@@ -67,8 +67,8 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--port") == 0) port = std::atoi(argv[i + 1]);
     if (std::strcmp(argv[i], "--seconds") == 0) seconds = std::atof(argv[i + 1]);
   }
-  std::signal(SIGTERM, [](int) { g_stop = 1; });
-  std::signal(SIGPIPE, SIG_IGN);
+  ::signal(SIGTERM, [](int) { g_stop = 1; });
+  ::signal(SIGPIPE, SIG_IGN);
   int fd = -1;
   for (int attempt = 0; attempt < 600 && fd < 0 && g_stop == 0; ++attempt) {
     fd = ::socket(AF_INET, SOCK_STREAM, 0);
@@ -83,10 +83,11 @@ int main(int argc, char** argv) {
     }
   }
   if (fd < 0) return Fail("cannot connect to 127.0.0.1:" + std::to_string(port));
-  if (!WriteAll(fd, "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: "
-                    "Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
-                    "Sec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: foxglove.websocket.v1"
-                    "\r\n\r\n")) {
+  if (!WriteAll(fd,
+                "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: "
+                "Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+                "Sec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: foxglove.websocket.v1"
+                "\r\n\r\n")) {
     return Fail("cannot send the handshake");
   }
   std::string buffer;
@@ -125,7 +126,8 @@ int main(int argc, char** argv) {
         if (buffer.size() < 10) break;
         length = 0;
         for (int i = 0; i < 8; ++i) {
-          length = (length << 8) | static_cast<unsigned char>(buffer[2 + static_cast<std::size_t>(i)]);
+          length =
+              (length << 8) | static_cast<unsigned char>(buffer[2 + static_cast<std::size_t>(i)]);
         }
         header = 10;
       }
@@ -148,9 +150,11 @@ int main(int argc, char** argv) {
             topics[id] = channel["topic"].get<std::string>();
             subscriptions.push_back({{"id", id}, {"channelId", id}});
           }
-          (void)WriteAll(fd, ClientFrame(0x1, nlohmann::json{{"op", "subscribe"},
-                                                             {"subscriptions", subscriptions}}
-                                                  .dump()));
+          (void)WriteAll(
+              fd,
+              ClientFrame(
+                  0x1,
+                  nlohmann::json{{"op", "subscribe"}, {"subscriptions", subscriptions}}.dump()));
         }
       } else if (opcode == 0x2 && payload.size() >= 13 && payload[0] == 0x01) {
         std::uint32_t subscription = 0;
@@ -166,9 +170,10 @@ int main(int argc, char** argv) {
   for (const auto& [topic, count] : counts) {
     per_topic += (per_topic.empty() ? "" : ",") + topic + ":" + std::to_string(count);
   }
-  std::printf("DOA-BOARD liveview-probe result=%s messages=%llu bytes=%llu channels=%zu per_topic=%s\n",
-              messages > 0 && counts.size() == topics.size() ? "pass" : "fail",
-              static_cast<unsigned long long>(messages), static_cast<unsigned long long>(bytes),
-              topics.size(), per_topic.c_str());
+  std::printf(
+      "DOA-BOARD liveview-probe result=%s messages=%llu bytes=%llu channels=%zu per_topic=%s\n",
+      messages > 0 && counts.size() == topics.size() ? "pass" : "fail",
+      static_cast<unsigned long long>(messages), static_cast<unsigned long long>(bytes),
+      topics.size(), per_topic.c_str());
   return 0;
 }
