@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/monotonic_clock.h"
+#include "daemon/control_protocol.h"
 #include "daemon/record/recording_sources.h"
 #include "mcap/foxglove_json.h"
 #include "mcap/mcap_writer.h"
@@ -393,7 +394,7 @@ std::string Recorder::StatusFields() const {
   return fmt::format(
       " record={} record_file={} record_files={} record_mb={:.3f} record_drops={} "
       "record_paused_drops={} record_deleted={} record_errors={}",
-      state, file.empty() ? "-" : file, writer_->files_.load(),
+      state, file.empty() ? "-" : EscapeValue(file), writer_->files_.load(),
       static_cast<double>(writer_->bytes_.load()) / (1024.0 * 1024.0),
       reads_.drops() + frames_.drops() + outcomes_.drops() + status_drops,
       writer_->paused_drops_.load(), writer_->deleted_.load(), writer_->errors_.load());
