@@ -238,8 +238,19 @@ Status Daemon::Start() {
 
   auto inputs = OpenInputs(config_, options_.replay);
   if (!inputs.ok()) return inputs.error();
+  // The recording and live-view threads are not real-time: they get [realtime.io]'s class and
+  // core, away from the readers' and the SLAM thread's.
+  const auto io_thread = [this](const char* name) {
+    return [this, name] {
+      if (Status s = ApplyRealtime(name, config_.realtime.io); !s) {
+        spdlog::warn("{}: {}", name, s.error().message);
+      }
+    };
+  };
   if (config_.record.enabled) {  // a recording that cannot start does not stop the robot
-    auto recorder = Recorder::Start(RecorderOptionsFor(config_, lossless_));
+    RecorderOptions record_options = RecorderOptionsFor(config_, lossless_);
+    record_options.on_thread_start = io_thread("doa-record");
+    auto recorder = Recorder::Start(record_options);
     if (recorder.ok()) {
       recorder_ = std::move(*recorder);
       inputs->lidar = recorder_->WrapLidar(std::move(inputs->lidar));
@@ -273,8 +284,8 @@ Status Daemon::Start() {
   slam_ = std::make_unique<SlamWorker>(*filter_, *source_, *scans_, *odometry_, slam_options,
                                        health_.slam);
   if (config_.liveview.enabled) {
-    auto view = LiveView::Start(
-        {config_.liveview, config_.filter.laser_mount, std::to_string(MonotonicNowNs())});
+    auto view = LiveView::Start({config_.liveview, config_.filter.laser_mount,
+                                 std::to_string(MonotonicNowNs()), io_thread("doa-liveview")});
     if (view.ok()) {
       liveview_ = std::move(*view);
       observers_.Add(liveview_.get());

@@ -59,6 +59,7 @@ Result<std::unique_ptr<LiveView>> LiveView::Start(const LiveViewOptions& options
   transport.max_message_bytes = static_cast<std::size_t>(options.config.max_request_kb) * 1024;
   transport.tick_ms = kTickMs;
   transport.serve_http = options.config.status_page;
+  transport.on_thread_start = options.on_thread_start;
   std::string error;
   view->transport_ = liveview::WsTransport::Start(transport, *view, error);
   if (!view->transport_) return Error{"[liveview] " + error};

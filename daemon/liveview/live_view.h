@@ -15,6 +15,7 @@
 #include <atomic>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -35,6 +36,7 @@ struct LiveViewOptions {
   LiveViewConfig config;
   Pose2D laser_mount;  // the lidar in the base frame (for the scan's pose)
   std::string session_id;
+  std::function<void()> on_thread_start;  // first thing on the live view's thread
 };
 
 // What the SLAM thread leaves for the live view after each scan.

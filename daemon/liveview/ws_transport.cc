@@ -57,7 +57,10 @@ class AsioTransport final : public WsTransport {
     server_.start_accept(ec);
     if (ec) return Fail(error, "accept: " + ec.message());
     ArmTimer();
-    thread_ = std::thread([this] { RunLoop(); });
+    thread_ = std::thread([this] {
+      if (options_.on_thread_start) options_.on_thread_start();
+      RunLoop();
+    });
     return true;
   }
 

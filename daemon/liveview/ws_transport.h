@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -47,6 +48,8 @@ struct TransportOptions {
   int tick_ms = 20;
   std::string subprotocol = "foxglove.websocket.v1";
   bool serve_http = true;
+  // Runs first on the server thread (the daemon applies [realtime.io] there: name, pin).
+  std::function<void()> on_thread_start;
 };
 
 struct TransportStats {

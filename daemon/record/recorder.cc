@@ -303,6 +303,7 @@ void Recorder::RecordStatus(const std::string& line, bool degraded) {
 }
 
 void Recorder::Run() {
+  if (options_.on_thread_start) options_.on_thread_start();
   RecordedRead read;
   can_odom::CanFrame frame;
   ScanOutcome outcome;

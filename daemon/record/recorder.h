@@ -12,6 +12,7 @@
 #include <atomic>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -36,6 +37,7 @@ struct RecorderOptions {
   // A lossless replay (--as-fast-as-possible): the producers wait for room instead of dropping,
   // so the recording holds every read and frame.
   bool lossless = false;
+  std::function<void()> on_thread_start;  // first thing on the recording thread
 };
 
 // One serial read as the lidar thread hands it over (reads are at most 4 kB).
