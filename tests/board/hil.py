@@ -307,14 +307,16 @@ class Run:
             if meta_key in meta:
                 overrides[key] = meta[meta_key]
         if self.args.liveview:
-            # The live view on the guest's loopback with a client connected (the guest's
-            # doa-board-liveview-probe), and the recording on, onto the results disk.
-            overrides.update({("liveview", "enabled"): "true", ("liveview", "port"): "8765",
-                              ("record", "enabled"): "true",
-                              ("record", "directory"): '"/out/daemon/recordings"',
-                              ("record", "min_free_mb"): "0"})
+            # The live view on the guest's loopback with a client connected throughout (the
+            # guest's doa-board-liveview-probe, subscribed to every channel).
+            overrides.update({("liveview", "enabled"): "true", ("liveview", "port"): "8765"})
             params["LIVEVIEW"] = "1"
             bins.append(self.cross("doa-board-liveview-probe"))
+        if self.args.record:
+            # The recording on, onto the results disk.
+            overrides.update({("record", "enabled"): "true",
+                              ("record", "directory"): '"/out/daemon/recordings"',
+                              ("record", "min_free_mb"): "0"})
         config = board_config(shipped, overrides)
         config_path = os.path.join(self.work, "doa-slamd.toml")
         with open(config_path, "w", encoding="utf-8") as handle:
@@ -511,6 +513,7 @@ class Run:
             probe = (self.results.get("liveview-probe") or [{}])[-1]
             if probe.get("result") != "pass":
                 self.fail(f"liveview-probe: {probe}")
+        if self.args.record:
             recordings = os.path.join(self.work, "out", "daemon", "recordings")
             if not os.path.isdir(recordings) or not any(f.endswith(".mcap") for f in os.listdir(recordings)):
                 self.fail(f"no recording in {recordings}")
@@ -588,8 +591,9 @@ def main():
     parser.add_argument("--scan-queue", type=int, default=256,
                         help="[queues] scan_capacity on the board (shipped: 4); see README")
     parser.add_argument("--liveview", action="store_true",
-                        help="run doa-slamd with [liveview] and [record] on and a live-view "
-                             "client connected (the overhead measurement in the README)")
+                        help="[liveview] on and a live-view client connected throughout")
+    parser.add_argument("--record", action="store_true",
+                        help="[record] on (the recording lands in WORK/out/daemon/recordings)")
     parser.add_argument("--smp", type=int, default=4)
     parser.add_argument("--tcg-threads", choices=("multi", "single"), default="multi",
                         help="qemu TCG: one host thread per vCPU, or all vCPUs on one thread")
