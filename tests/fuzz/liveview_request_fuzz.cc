@@ -15,8 +15,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   while (!rest.empty()) {
     const std::size_t end = rest.find('\0');
     const std::string_view message = rest.substr(0, end);
-    const auto reply = (message.size() % 7 == 3) ? session.HandleBinary(message)
-                                                 : session.HandleText(message);
+    const auto reply =
+        (message.size() % 7 == 3) ? session.HandleBinary(message) : session.HandleText(message);
     for (std::uint32_t channel : reply.subscribed) {
       if (channel < 1 || channel > 7) std::abort();
     }

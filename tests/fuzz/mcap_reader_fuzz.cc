@@ -30,7 +30,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         break;
       }
       if (message.channel == nullptr) std::abort();
-      auto frame = doa::mcap::DecodeCanFrame(message.data, static_cast<std::int64_t>(message.log_time_ns));
+      auto frame =
+          doa::mcap::DecodeCanFrame(message.data, static_cast<std::int64_t>(message.log_time_ns));
       if (frame.ok() && frame->dlc > 8) std::abort();
     }
   }
