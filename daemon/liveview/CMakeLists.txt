@@ -6,9 +6,11 @@ set_target_properties(doa_liveview_transport PROPERTIES CXX_STANDARD 17)
 target_include_directories(doa_liveview_transport PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(doa_liveview_transport PRIVATE doa::warnings doa_websocketpp
                                              PUBLIC Threads::Threads)
-# GCC's -Wnull-dereference flags asio's own scheduler once inlined here (a flow-analysis
-# warning, which the system-header exemption does not cover).
-set_source_files_properties(ws_transport.cc PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
+# GCC's -Wnull-dereference flags asio's own scheduler once inlined here, and -Wtsan its
+# atomic_thread_fence in the tsan preset (warnings about inlined system code, which the
+# system-header exemption does not cover).
+set_source_files_properties(ws_transport.cc PROPERTIES COMPILE_OPTIONS
+  "-Wno-null-dereference;$<$<CXX_COMPILER_ID:GNU>:-Wno-tsan>")
 
 doa_library(NAME doa_liveview_protocol SOURCES foxglove_protocol.cc DEPS doa_nlohmann_json)
 

@@ -61,8 +61,9 @@ Result<std::unique_ptr<LiveView>> LiveView::Start(const LiveViewOptions& options
   transport.serve_http = options.config.status_page;
   transport.on_thread_start = options.on_thread_start;
   std::string error;
-  view->transport_ = liveview::WsTransport::Start(transport, *view, error);
+  view->transport_ = liveview::WsTransport::Listen(transport, *view, error);
   if (!view->transport_) return Error{"[liveview] " + error};
+  view->transport_->Run();  // after transport_ is set: the handlers use it
   return view;
 }
 

@@ -57,11 +57,15 @@ class AsioTransport final : public WsTransport {
     server_.start_accept(ec);
     if (ec) return Fail(error, "accept: " + ec.message());
     ArmTimer();
+    return true;
+  }
+
+  void Run() override {
+    if (thread_.joinable() || stopped_.load()) return;
     thread_ = std::thread([this] {
       if (options_.on_thread_start) options_.on_thread_start();
       RunLoop();
     });
-    return true;
   }
 
   std::uint16_t port() const override { return port_; }
@@ -277,8 +281,8 @@ class AsioTransport final : public WsTransport {
 
 }  // namespace
 
-std::unique_ptr<WsTransport> WsTransport::Start(const TransportOptions& options,
-                                                TransportHandler& handler, std::string& error) {
+std::unique_ptr<WsTransport> WsTransport::Listen(const TransportOptions& options,
+                                                 TransportHandler& handler, std::string& error) {
   auto transport = std::make_unique<AsioTransport>(options, handler);
   if (!transport->Init(error)) return nullptr;
   return transport;

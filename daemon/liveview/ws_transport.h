@@ -64,10 +64,13 @@ enum class SendResult { kSent, kDropped, kGone };
 
 class WsTransport {
  public:
-  // Binds, listens and starts the server thread; nullptr with `error` set on failure.
-  static std::unique_ptr<WsTransport> Start(const TransportOptions& options,
-                                            TransportHandler& handler, std::string& error);
+  // Binds and listens; nullptr with `error` set on failure. Nothing is accepted before Run().
+  static std::unique_ptr<WsTransport> Listen(const TransportOptions& options,
+                                             TransportHandler& handler, std::string& error);
   virtual ~WsTransport() = default;
+
+  // Starts the server thread (once the handler can take calls). Once only.
+  virtual void Run() = 0;
 
   virtual std::uint16_t port() const = 0;  // the bound port
   // Server thread only (from the handler's callbacks).
