@@ -90,7 +90,8 @@ test-board: build-aarch64 build-release
 
 # Instruction counts per call on the emulated Cortex-A72 (-icount shift=0): tests/board/README.md.
 board-budgets: build-aarch64 build-release
-	@./tests/board/run-budgets
+	@./tests/board/run-budgets --scenario eval-office --work build/board-budgets/office
+	@./tests/board/run-budgets --scenario eval-corridor-featureless-60m --work build/board-budgets/corridor
 
 test-asan: deps build-asan
 	@ctest --preset asan

@@ -171,9 +171,6 @@ std::string MetaText(const Simulator& sim, const ReplaySummary& summary, double 
   add("can_interface", "can0");
   add("label_eigen_ratio_threshold", num(s.labels.eigen_ratio_threshold));
   add("label_min_returns", std::to_string(s.labels.min_returns));
-  add("linear_update_m", num(s.evaluation.linear_update_m));
-  add("angular_update_rad", num(s.evaluation.angular_update_rad));
-  add("beam_step", std::to_string(s.evaluation.beam_step));
   return text;
 }
 

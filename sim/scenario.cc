@@ -253,14 +253,6 @@ Status ParseLabels(const toml::table& table, const std::string& file, LabelConfi
   return s.Finish();
 }
 
-Status ParseEvaluation(const toml::table& table, const std::string& file, EvaluationHints& eval) {
-  Section s(table, "[evaluation] ", file);
-  DOA_TRY(s.Number("linear_update_m", eval.linear_update_m, 0.0, 100.0));
-  DOA_TRY(s.Number("angular_update_rad", eval.angular_update_rad, 0.0, 10.0));
-  DOA_TRY(s.Integer("beam_step", eval.beam_step, 1, 100));
-  return s.Finish();
-}
-
 Status ParseRegions(const toml::node& node, const std::string& file, std::vector<Region>& out) {
   const auto* array = node.as_array();
   if (array == nullptr || !array->is_array_of_tables()) {
@@ -313,9 +305,7 @@ Result<Scenario> ParseScenarioTable(const toml::table& root, const std::string& 
             "lidar", [&](const toml::table& t) { return ParseLidar(t, path, scenario.lidar); }},
         {"odometry",
          [&](const toml::table& t) { return ParseOdometry(t, path, scenario.odometry); }},
-        {"labels", [&](const toml::table& t) { return ParseLabels(t, path, scenario.labels); }},
-        {"evaluation",
-         [&](const toml::table& t) { return ParseEvaluation(t, path, scenario.evaluation); }}}) {
+        {"labels", [&](const toml::table& t) { return ParseLabels(t, path, scenario.labels); }}}) {
     auto table = SubTable(s, key);
     if (!table) return table.error();
     if (*table != nullptr) DOA_TRY(parse(**table));

@@ -29,16 +29,6 @@ struct Region {
   }
 };
 
-// The filter thresholds a scenario is evaluated with (doa-offline flags). 0.05 m matches the
-// paper's 170 ms SLAM period at 0.3 m/s.
-struct EvaluationHints {
-  double linear_update_m = 0.05;
-  double angular_update_rad = 0.05;
-  // Match with every n-th of the M10P's ≈ 1667 beams (417 beams, 0.86°: still more than the
-  // 180/360 beams of the logs GMapping was tuned on) to keep evaluations fast.
-  int beam_step = 4;
-};
-
 struct Scenario {
   std::string name;
   std::string description;
@@ -49,7 +39,6 @@ struct Scenario {
   LidarConfig lidar;
   OdometryConfig odometry;
   LabelConfig labels;
-  EvaluationHints evaluation;
   std::vector<Region> regions;
   std::uint64_t seed = 1;
   // Simulator time 0 on the replay's clock (seconds): candump and TUM stamps are origin + t.

@@ -93,6 +93,17 @@ std::vector<DegeneracySourceEntry> BuiltinDegeneracySources() {
        },
        false});
   entries.push_back(
+      {"constant",
+       [](const DegeneracySourceOptions& o) -> Result<std::unique_ptr<DegeneracySource>> {
+         if (!(o.constant_factor >= 0.0 && o.constant_factor <= 1.0)) {
+           return Error{
+               fmt::format("constant factor must be in [0, 1] (got {})", o.constant_factor)};
+         }
+         return std::unique_ptr<DegeneracySource>(
+             std::make_unique<ConstantSource>(o.constant_factor));
+       },
+       false});
+  entries.push_back(
       {"hessian",
        [](const DegeneracySourceOptions& o) -> Result<std::unique_ptr<DegeneracySource>> {
          if (!(o.hessian_threshold >= 0.0 && o.hessian_threshold <= 1.0)) {

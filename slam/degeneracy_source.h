@@ -32,6 +32,17 @@ class OffSource final : public DegeneracySource {
   std::string_view Name() const override { return "off"; }
 };
 
+// a ≡ constant, whatever the scene: for sweeps of the fusion over a (slam/README.md).
+class ConstantSource final : public DegeneracySource {
+ public:
+  explicit ConstantSource(double a) : a_(a) {}
+  double FactorFor(const UpdateRecord&) override { return a_; }
+  std::string_view Name() const override { return "constant"; }
+
+ private:
+  double a_;
+};
+
 // Switch-SLAM-style rule from the eigenvalues of the matching cost's Hessian (paper Section VI-C:
 // "normalise, invert, and correct the factor by adding 1"). With H the mean over particles of the
 // translational 2×2 block of the cost Hessian and λmin ≤ λmax its eigenvalues (clamped at 0):
@@ -80,7 +91,8 @@ struct DegeneracySourceOptions {
   double hessian_threshold = 0.7;
   std::string labels_path;  // oracle
   double oracle_factor = 0.9;
-  std::string weights_path;  // network (nn/)
+  double constant_factor = 1.0;  // constant
+  std::string weights_path;      // network (nn/)
 };
 
 using DegeneracySourceFactory =
@@ -92,7 +104,7 @@ struct DegeneracySourceEntry {
   bool needs_hessian = false;  // the filter must run with MatcherConfig::compute_hessian
 };
 
-// The built-in sources: off, hessian, oracle. A tool appends its own (e.g. nn's `network`).
+// The built-in sources: off, constant, hessian, oracle. A tool appends its own (e.g. nn's `network`).
 std::vector<DegeneracySourceEntry> BuiltinDegeneracySources();
 
 // Finds `name` in `entries`; the error lists the known names.

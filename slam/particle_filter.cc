@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "common/monotonic_clock.h"
@@ -54,6 +55,7 @@ struct ParticleFilter::Impl {
     log_weights.resize(n);
     chosen.resize(n);
     chosen_scores.resize(n);
+    fused_scores.resize(n);
     indices.resize(n);
     scratch_particles.resize(n);
   }
@@ -110,6 +112,7 @@ struct ParticleFilter::Impl {
   std::vector<double> log_weights;
   std::vector<Pose2D> chosen;
   std::vector<double> chosen_scores;
+  std::vector<double> fused_scores;
   std::vector<std::uint32_t> indices;
   UpdateRecord pending;
   bool has_pending = false;
@@ -252,6 +255,7 @@ UpdateOutcome ParticleFilter::Impl::Complete(double a) {
   for (std::size_t i = 0; i < n; ++i) {
     chosen[i] = records[i].matched_pose;
     chosen_scores[i] = records[i].match_score;
+    fused_scores[i] = std::numeric_limits<double>::quiet_NaN();
   }
   if (a > 0.0) {
     // Paper Section III: p_c = p_z shifted by g_c − g_z; each particle keeps p_c unless it
@@ -274,6 +278,7 @@ UpdateOutcome ParticleFilter::Impl::Complete(double a) {
                        records[i].matched_pose.y_m + shift.y(), records[i].matched_pose.yaw_rad};
       const OccupancyGrid& map = *maps[i];
       const double score = matcher.Score(map, selected.match, candidate);
+      fused_scores[i] = score;
       const bool keep_fused = config.fusion_score_tolerance > 0.0
                                   ? score >= keep_ratio * records[i].match_score
                                   : score > records[i].match_score;
@@ -353,6 +358,7 @@ UpdateOutcome ParticleFilter::Impl::Complete(double a) {
   best = BestIndex();
   out.resampled = resample;
   out.chosen_poses = chosen;
+  out.fused_scores = fused_scores;
   out.weights = weights;
   out.best_particle = best;
   out.best_pose = particles[best].pose;

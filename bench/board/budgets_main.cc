@@ -164,7 +164,7 @@ int main(int argc, char** argv) {
   // "over": some row's max exceeds its instruction target (reported, not an error of the tool).
   bool within = true;
   for (const board::BudgetRow& row : rows) {
-    if (row.target > 0 && row.cost.max > row.target) within = false;
+    if (!row.Within()) within = false;
   }
   const char* verdict = args.unit != "instructions" ? "measured" : (within ? "pass" : "over");
   std::printf("DOA-BOARD budgets result=%s unit=%s rows=%zu\n", verdict, args.unit.c_str(),

@@ -47,9 +47,10 @@ void PrintBudgetTable(const std::vector<BudgetRow>& rows, const std::string& uni
     const CallSummary& c = row.cost;
     // Targets are instruction counts: judged only when the clock counts instructions.
     std::string target = row.target > 0 ? "<= " + Human(row.target) : "-";
+    if (row.max_target > 0) target += ", max <= " + Human(row.max_target);
     if (row.target > 0 && instructions) {
       target += c.median <= row.target ? ": median ok" : ": median OVER";
-      target += c.max <= row.target ? ", max ok" : ", max OVER";
+      target += c.max <= row.MaxTarget() ? ", max ok" : ", max OVER";
     }
     char estimate[96] = "-";
     if (instructions) {
@@ -66,11 +67,11 @@ void PrintBudgetTable(const std::vector<BudgetRow>& rows, const std::string& uni
     const CallSummary& c = row.cost;
     std::printf(
         "DOA-BOARD budget what=\"%s\" unit=%s calls=%zu min=%lld median=%lld max=%lld "
-        "max_over_median=%.3f target=%lld within=%s note=\"%s\"\n",
+        "max_over_median=%.3f target=%lld max_target=%lld within=%s note=\"%s\"\n",
         row.what.c_str(), unit.c_str(), c.calls, static_cast<long long>(c.min),
         static_cast<long long>(c.median), static_cast<long long>(c.max), c.max_over_median,
-        static_cast<long long>(row.target),
-        row.target == 0 || !instructions ? "n/a" : (c.max <= row.target ? "yes" : "no"),
+        static_cast<long long>(row.target), static_cast<long long>(row.MaxTarget()),
+        row.target == 0 || !instructions ? "n/a" : (row.Within() ? "yes" : "no"),
         row.note.c_str());
   }
 }

@@ -36,8 +36,11 @@ class CallStats {
 struct BudgetRow {
   std::string what;
   CallSummary cost;
-  std::int64_t target = 0;  // 0: no target (informative row)
+  std::int64_t target = 0;  // 0: no target (informative row); judged on the median and the max
   std::string note;
+  std::int64_t max_target = 0;  // > 0: the max is judged against this instead of `target`
+  std::int64_t MaxTarget() const { return max_target > 0 ? max_target : target; }
+  bool Within() const { return target == 0 || (cost.median <= target && cost.max <= MaxTarget()); }
 };
 
 // Prints the table (Markdown) and one machine-readable "DOA-BOARD budget ..." line per row.

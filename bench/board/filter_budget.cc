@@ -13,7 +13,10 @@ namespace {
 
 // Fixed a for the measured updates: with a > 0 every particle's fused pose is scored too.
 constexpr double kMeasuredFactor = 0.5;
-constexpr std::int64_t kUpdateTarget = 40'000'000;  // design: <= 40 M instructions per update
+// Issue 22: median <= 40 M instructions (every 12 Hz scan an update with a 2x margin on one core
+// at IPC 1), max <= 60 M.
+constexpr std::int64_t kUpdateTarget = 40'000'000;
+constexpr std::int64_t kUpdateMaxTarget = 60'000'000;
 // The first updates run against an almost empty map; they are cheaper and not representative.
 constexpr std::size_t kWarmupUpdates = 3;
 
@@ -95,8 +98,8 @@ Result<std::vector<BudgetRow>> MeasureFilterUpdates(const std::string& replay_di
                 overrides.every_beam ? "every beam" : "beam selection", kMeasuredFactor,
                 filter.linear_update_m, filter.angular_update_rad, settings.c_str());
   std::vector<BudgetRow> rows;
-  rows.push_back(
-      {"filter update (AddReading + CompleteUpdate)", updates.Summarize(), kUpdateTarget, note});
+  rows.push_back({"filter update (AddReading + CompleteUpdate)", updates.Summarize(), kUpdateTarget,
+                  note, kUpdateMaxTarget});
   rows.push_back({"  of which scan matching (AddReading)", matching.Summarize(), 0, ""});
   rows.push_back({"  of which fusion, weights, resampling, map (CompleteUpdate)",
                   completing.Summarize(), 0, ""});

@@ -58,16 +58,14 @@ def main():
         sim = os.path.join(args.native_build, "bin", "doa-sim")
         run([sim, "run", "--scenario", args.scenario, "--out", full, "--seed", str(args.seed),
              "--quiet"], deadline, "doa-sim run")
-        meta = truncate_replay(full, replay, args.duration_s)
+        truncate_replay(full, replay, args.duration_s)
         shutil.rmtree(full)
         budgets_bin = os.path.join(args.cross_build, "bin", "doa-board-budgets")
         weights = args.weights or os.path.join(REPO, "nn", "models", "doa-agent.doaw")
-        # The robot's [slam] settings, with the scenario's update thresholds (meta.txt: the
-        # paper's 170 ms period at 0.3 m/s) so that a short replay yields enough updates.
+        # The robot's [slam] settings (the operating point: updates every 0.05 m, so a 30 s
+        # replay gives enough of them).
         budget_args = (f"--calls {args.calls} --updates {args.updates} "
-                       f"--config /opt/doa/doa-slamd.toml "
-                       f"--linear-update-m {meta.get('linear_update_m', '0.05')} "
-                       f"--angular-update-rad {meta.get('angular_update_rad', '0.05')}")
+                       f"--config /opt/doa/doa-slamd.toml")
         if args.beams != "config":
             budget_args += f" --beams {args.beams}"
         files = [f"{os.path.join(replay, name)}=/opt/doa/replay/{name}"

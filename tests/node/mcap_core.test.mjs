@@ -20,8 +20,10 @@ const decompressHandlers = {
 function ourInfo(file) {
   const text = execFileSync(bin('doa-mcap'), ['info', file]).toString();
   const counts = {};
+  // A channel announced without a message yet is not counted: the streaming reader's counts
+  // come from the messages it sees.
   for (const match of text.matchAll(/^channel \d+ (\S+) .* messages=(\d+)/gm))
-    counts[match[1]] = Number(match[2]);
+    if (Number(match[2]) > 0) counts[match[1]] = Number(match[2]);
   return {counts, closed: /closed=yes/.test(text), text};
 }
 
@@ -141,7 +143,7 @@ test(
       // ... and it replays: doa-offline reads it to its end.
       const offline = execFileSync(bin('doa-offline'), [
                         '--log', killed, '--out', path.join(dir, 'killed-offline'), '--particles',
-                        '5', '--beam-step', '8', '--no-map', '--quiet'
+                        '5', '--no-map', '--quiet'
                       ]).toString();
       assert.match(offline, /scans=[1-9]\d+/);
     });

@@ -74,8 +74,6 @@ track_width_m = 0.6
 initial_left_mm = -2147483000
 [labels]
 eigen_ratio_threshold = 0.1
-[evaluation]
-linear_update_m = 0.1
 [[region]]
 name = "a"
 min = [0, 0]
@@ -96,7 +94,6 @@ expect = "degenerate"
   EXPECT_DOUBLE_EQ(scenario->odometry.track_width_m, 0.6);
   EXPECT_EQ(scenario->odometry.initial_left_mm, -2147483000);
   EXPECT_DOUBLE_EQ(scenario->labels.eigen_ratio_threshold, 0.1);
-  EXPECT_DOUBLE_EQ(scenario->evaluation.linear_update_m, 0.1);
   ASSERT_EQ(scenario->regions.size(), 1U);
   EXPECT_TRUE(scenario->regions[0].Contains(0.5, 0.5));
 }

@@ -271,6 +271,10 @@ TEST(ParticleFilter, DirectionalFusionHoldsAFeaturelessCorridorAtTheOdometrysAlo
   };
   FilterConfig config = OperatingPoint();
   config.particles = 10;
+  // Every fused pose kept (τ = 1): the fusion itself, apart from the acceptance rule. With the
+  // default τ this corridor's hard 8 m visibility edge makes 5 % of the fused poses score more
+  // than 3 % below p_z, and those particles keep the matcher's slide (checked below).
+  config.fusion_score_tolerance = 1.0;
   auto run = [&](double a) {
     Constant source(a);
     ParticleFilter filter(config, 3);
@@ -287,6 +291,9 @@ TEST(ParticleFilter, DirectionalFusionHoldsAFeaturelessCorridorAtTheOdometrysAlo
   EXPECT_LT(std::abs(NormalizeAngleRad(fused.yaw_rad)), 0.02) << "and the heading";
   const Pose2D gmapping = run(0.0);
   EXPECT_LT(gmapping.x_m - truth.back().x_m, -0.5 * travelled) << "GMapping stagnates";
+  config.fusion_score_tolerance = OperatingPoint().fusion_score_tolerance;
+  const Pose2D accepted = run(1.0);
+  EXPECT_LT(std::abs(accepted.x_m - truth.back().x_m), 0.1 * travelled);
 }
 
 TEST(ParticleFilter, OnePosePerReadingAndBackwardStampsCounted) {

@@ -199,7 +199,7 @@ TEST(DegeneracySources, FactoryKnowsTheBuiltins) {
   EXPECT_FALSE(oracle.value()->make({}).ok());  // needs a labels file
   auto unknown = FindDegeneracySource(entries, "magic");
   ASSERT_FALSE(unknown.ok());
-  EXPECT_NE(unknown.error().message.find("off|hessian|oracle"), std::string::npos);
+  EXPECT_NE(unknown.error().message.find("off|constant|hessian|oracle"), std::string::npos);
 }
 
 TEST(MapExport, RendersPgmYamlAndPng) {

@@ -27,9 +27,7 @@ inline std::string WriteTinyScene(const std::string& tag, const std::string& ste
                                         << "start_dwell_s = 0.3\n"
                                            "end_dwell_s = 0.2\n"
                                            "[lidar]\n"
-                                           "points_per_second = 1800\n"
-                                           "[evaluation]\n"
-                                           "beam_step = 1\n";
+                                           "points_per_second = 1800\n";
   return (dir / (stem + ".toml")).string();
 }
 

@@ -24,12 +24,13 @@ std::string Usage() {
                         (default: the robot's operating point, config/doa-slamd.toml)
   --particles N         number of particles (default 30)
   --seed S              random seed (default 42)
-  --doa NAME            degeneracy source: off|hessian|oracle|network (default off)
+  --doa NAME            degeneracy source: off|constant|hessian|oracle|network (default off)
   --labels FILE         labels.csv for --doa oracle (default: DIR/labels.csv of a replay folder)
   --weights FILE        weights file for --doa network
   --engine float|fixed  inference engine of --doa network (default float)
   --hessian-threshold X threshold of the hessian rule (default 0.7)
   --oracle-factor X     a applied by the oracle on degenerate labels (default 0.9)
+  --constant-factor X   a of --doa constant, on every update (default 1)
   --fusion MODE         centroid (eq. 12) | covariance (covariance-weighted form) | directional
   --linear-update M     linear travel between updates, m (default 1.0)
   --angular-update RAD  angular travel between updates, rad (default 0.5)
@@ -140,6 +141,8 @@ Result<Options> ParseOptions(int argc, char** argv) {
       s = ParseDouble(flag, v, o.source_options.hessian_threshold);
     } else if (flag == "--oracle-factor") {
       s = ParseDouble(flag, v, o.source_options.oracle_factor);
+    } else if (flag == "--constant-factor") {
+      s = ParseDouble(flag, v, o.source_options.constant_factor);
     } else if (flag == "--fusion") {
       if (const std::optional<slam::FusionMode> mode = slam::ParseFusionMode(v)) {
         o.filter.fusion = *mode;

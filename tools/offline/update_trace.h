@@ -23,11 +23,11 @@ class UpdateTrace {
       const Pose2D& kept = outcome.chosen_poses[i];
       csv_ += fmt::format(
           "{},{:.6f},{:.6f},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},"
-          "{:.3f},{:.6g},{:d},{:d},{:.4f}\n",
+          "{:.3f},{:.3f},{:.6g},{:d},{:d},{:.4f}\n",
           update.update_index, t, outcome.degeneracy_factor, i, r.motion_pose.x_m,
           r.motion_pose.y_m, r.motion_pose.yaw_rad, r.matched_pose.x_m, r.matched_pose.y_m,
           r.matched_pose.yaw_rad, kept.x_m, kept.y_m, kept.yaw_rad, r.match_score,
-          outcome.weights[i], i == outcome.best_particle ? 1 : 0, outcome.resampled ? 1 : 0,
+          outcome.fused_scores[i], outcome.weights[i], i == outcome.best_particle ? 1 : 0, outcome.resampled ? 1 : 0,
           update.scan_information.weak_ratio);
     }
   }
@@ -35,7 +35,8 @@ class UpdateTrace {
 
  private:
   std::string csv_ =
-      "update,t,a,particle,u_x,u_y,u_yaw,z_x,z_y,z_yaw,kept_x,kept_y,kept_yaw,score_z,weight,"
+      "update,t,a,particle,u_x,u_y,u_yaw,z_x,z_y,z_yaw,kept_x,kept_y,kept_yaw,score_z,score_c,"
+      "weight,"
       "best,resampled,weak_ratio\n";
 };
 
