@@ -104,7 +104,8 @@ struct DegeneracySourceEntry {
   bool needs_hessian = false;  // the filter must run with MatcherConfig::compute_hessian
 };
 
-// The built-in sources: off, constant, hessian, oracle. A tool appends its own (e.g. nn's `network`).
+// The built-in sources: off, constant, hessian, oracle. A tool appends its own (e.g. nn's
+// `network`).
 std::vector<DegeneracySourceEntry> BuiltinDegeneracySources();
 
 // Finds `name` in `entries`; the error lists the known names.

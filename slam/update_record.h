@@ -46,7 +46,7 @@ struct UpdateOutcome {
   double degeneracy_factor = 0.0;                 // a as applied (clamped to [0, 1])
   Eigen::Vector2d g_c = Eigen::Vector2d::Zero();  // centroid of the fused cloud p_c
   std::span<const Pose2D> chosen_poses;           // per particle, the better of p_z and p_c
-  std::span<const double> fused_scores;  // per particle, the score of p_c (NaN when a = 0)
+  std::span<const double> fused_scores;           // per particle, the score of p_c (NaN when a = 0)
   std::uint32_t fused_chosen = 0;                 // particles whose p_c scored better than p_z
   std::span<const double> weights;                // normalised weights after the likelihood
   double neff = 0.0;  // 1 / Σ w² after the likelihood, before resampling

@@ -71,8 +71,7 @@ void PrintBudgetTable(const std::vector<BudgetRow>& rows, const std::string& uni
         row.what.c_str(), unit.c_str(), c.calls, static_cast<long long>(c.min),
         static_cast<long long>(c.median), static_cast<long long>(c.max), c.max_over_median,
         static_cast<long long>(row.target), static_cast<long long>(row.MaxTarget()),
-        row.target == 0 || !instructions ? "n/a" : (row.Within() ? "yes" : "no"),
-        row.note.c_str());
+        row.target == 0 || !instructions ? "n/a" : (row.Within() ? "yes" : "no"), row.note.c_str());
   }
 }
 

@@ -27,8 +27,8 @@ class UpdateTrace {
           update.update_index, t, outcome.degeneracy_factor, i, r.motion_pose.x_m,
           r.motion_pose.y_m, r.motion_pose.yaw_rad, r.matched_pose.x_m, r.matched_pose.y_m,
           r.matched_pose.yaw_rad, kept.x_m, kept.y_m, kept.yaw_rad, r.match_score,
-          outcome.fused_scores[i], outcome.weights[i], i == outcome.best_particle ? 1 : 0, outcome.resampled ? 1 : 0,
-          update.scan_information.weak_ratio);
+          outcome.fused_scores[i], outcome.weights[i], i == outcome.best_particle ? 1 : 0,
+          outcome.resampled ? 1 : 0, update.scan_information.weak_ratio);
     }
   }
   const std::string& csv() const { return csv_; }
