@@ -3,7 +3,9 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 
@@ -17,8 +19,17 @@ Error SystemError(const std::string& what, const std::string& path) {
 }  // namespace
 
 Status WriteFileAtomically(const std::string& path, std::string_view contents) {
-  const std::string temp_path = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(temp_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // A fresh temp file: O_EXCL never opens an existing file and O_NOFOLLOW never follows a
+  // symlink planted in its place (the daemon writes where a local client names a file).
+  static std::atomic<std::uint32_t> counter{0};
+  std::string temp_path;
+  int fd = -1;
+  for (int attempt = 0; attempt < 64 && fd < 0; ++attempt) {
+    temp_path = path + ".tmp." + std::to_string(::getpid()) + "." +
+                std::to_string(counter.fetch_add(1, std::memory_order_relaxed));
+    fd = ::open(temp_path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd < 0 && errno != EEXIST) break;
+  }
   if (fd < 0) return SystemError("cannot create", temp_path);
   std::size_t written = 0;
   while (written < contents.size()) {

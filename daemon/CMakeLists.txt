@@ -3,14 +3,16 @@
 # health), so they are tested on their own; doa_daemon adds the configuration, the inputs, the
 # threads and the I/O loop.
 doa_library(NAME doa_daemon_base
-  SOURCES odometry_ring.cc sd_notify.cc stop_signals.cc control_protocol.cc control_server.cc
+  SOURCES odometry_ring.cc sd_notify.cc stop_signals.cc control_protocol.cc command_framer.cc
+          control_server.cc
           control_client.cc realtime.cc health.cc
   PUBLIC_DEPS doa::common fmt::fmt Threads::Threads)
 
 doa_library(NAME doa_daemon
-  SOURCES config.cc config_table.cc map_store.cc inputs.cc lidar_reader.cc odometry_reader.cc
+  SOURCES config.cc config_table.cc map_store.cc run_store.cc resume_state.cc disk_writer.cc
+          inputs.cc lidar_reader.cc odometry_reader.cc
           slam_worker.cc daemon.cc command_line.cc
-  DEPS PkgConfig::TOMLPLUSPLUS spdlog::spdlog doa::nn_factor_source doa::m10p_io
+  DEPS PkgConfig::TOMLPLUSPLUS spdlog::spdlog ZLIB::ZLIB doa::nn_factor_source doa::m10p_io
        doa::m10p_serial doa::can_odom_io
   PUBLIC_DEPS doa::daemon_base doa::slam doa::slam_toml doa::m10p doa::can_odom)
 

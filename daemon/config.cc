@@ -90,6 +90,16 @@ void ReadOutput(ConfigTable& t, OutputConfig& c) {
   t.Double("status_period_s", c.status_period_s, 0.1, 3600.0);
   t.Bool("status_log", c.status_log);
   t.Double("odometry_pose_rate_hz", c.odometry_pose_rate_hz, 1.0, 1000.0);
+  t.Bool("resume", c.resume);
+  t.Int("keep_runs", c.keep_runs, 1, 10000);
+}
+
+void ReadControl(ConfigTable& t, ControlConfig& c) {
+  t.Int("max_output_bytes", c.max_output_bytes, 4096, 16 << 20);
+  t.Int("commands_per_poll", c.commands_per_poll, 1, 1024);
+  t.Double("idle_timeout_s", c.idle_timeout_s, 0.0, 86400.0);
+  t.Double("save_map_min_interval_s", c.save_map_min_interval_s, 0.0, 3600.0);
+  t.Int("max_pending_saves", c.max_pending_saves, 1, 16);
 }
 
 void ReadThread(ConfigTable& t, ThreadSettings& c) {
@@ -176,6 +186,7 @@ Result<DaemonConfig> ParseConfig(const std::string& text, const std::string& sou
   ReadSection(root, "queues", [&](ConfigTable& t) { ReadQueues(t, config.queues); });
   ReadSection(root, "doa", [&](ConfigTable& t) { ReadDoa(t, config.doa); });
   ReadSection(root, "output", [&](ConfigTable& t) { ReadOutput(t, config.output); });
+  ReadSection(root, "control", [&](ConfigTable& t) { ReadControl(t, config.control); });
   ReadSection(root, "realtime", [&](ConfigTable& t) { ReadRealtime(t, config.realtime); });
   ReadSection(root, "daemon", [&](ConfigTable& t) { ReadDaemon(t, config); });
   root.Skip("slam");  // below

@@ -104,8 +104,24 @@ struct OutputConfig {
   bool status_log = false;          // append status lines to state_dir/status.log
   // Odometry-extrapolated pose stream rate (the odometry arrives at 50 Hz).
   double odometry_pose_rate_hz = 50.0;
+  // After an unclean stop (crash, kill, power loss: no clean-stop mark), continue from the
+  // newest saved map and pose (daemon/README.md "Runs and resume"). A clean stop starts anew.
+  bool resume = true;
+  // Run folders kept under state_dir/runs (the oldest are removed at start-up).
+  std::int64_t keep_runs = 20;
 
   friend bool operator==(const OutputConfig&, const OutputConfig&) = default;
+};
+
+// Bounds of the control socket (daemon/control_server.h ControlLimits).
+struct ControlConfig {
+  std::int64_t max_output_bytes = 65536;  // per client; replies beyond it close the client
+  std::int64_t commands_per_poll = 16;    // per client per I/O-loop round
+  double idle_timeout_s = 300.0;          // unsubscribed client without a command (0: never)
+  double save_map_min_interval_s = 5.0;   // save-map requests closer together are refused
+  std::int64_t max_pending_saves = 2;     // save-map requests waiting at once
+
+  friend bool operator==(const ControlConfig&, const ControlConfig&) = default;
 };
 
 // One thread's scheduling: SCHED_FIFO at `priority` or SCHED_OTHER, optionally pinned.
@@ -139,6 +155,7 @@ struct DaemonConfig {
   slam::FilterConfig filter;
   DoaConfig doa;
   OutputConfig output;
+  ControlConfig control;
   RealtimeConfig realtime;
   // [daemon]
   std::uint64_t seed = 42;          // the particle filter's seed

@@ -1,6 +1,7 @@
 #include "daemon/daemon.h"
 
 #include <fmt/format.h>
+#include <signal.h>
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -18,14 +19,18 @@
 #include <thread>
 #include <vector>
 
+#include "common/atomic_file.h"
 #include "common/monotonic_clock.h"
 #include "common/tum_trajectory.h"
 #include "daemon/control_server.h"
+#include "daemon/disk_writer.h"
 #include "daemon/health.h"
 #include "daemon/lidar_reader.h"
 #include "daemon/map_store.h"
 #include "daemon/odometry_reader.h"
 #include "daemon/realtime.h"
+#include "daemon/resume_state.h"
+#include "daemon/run_store.h"
 #include "daemon/sd_notify.h"
 #include "daemon/slam_worker.h"
 #include "daemon/stop_signals.h"
@@ -36,6 +41,14 @@ namespace {
 
 constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::max();
 constexpr std::int64_t kMaxPollMs = 100;
+// Disk jobs waiting at once: one periodic save, the pending save-map requests, and room.
+constexpr std::size_t kMaxDiskJobs = 20;
+
+// Error replies are free text on one line.
+std::string OneLine(std::string text) {
+  std::replace(text.begin(), text.end(), '\n', ' ');
+  return text;
+}
 
 DropPolicy PolicyOf(const std::string& name) {
   return name == "drop-newest" ? DropPolicy::kDropNewest : DropPolicy::kDropOldest;
@@ -88,8 +101,9 @@ class Daemon final : public ControlServer::Handler {
  private:
   struct SaveRequest {
     ControlServer::ClientId client = 0;
-    std::string path;
+    std::string path;  // the resolved stem inside the state directory
     std::uint64_t request = 0;
+    std::uint64_t ticket = 0;  // the disk job, once submitted
   };
 
   Status Start();
@@ -105,8 +119,10 @@ class Daemon final : public ControlServer::Handler {
   void StatusTick(std::int64_t now_ns);
   void WatchdogTick();
   void CollectSnapshot();
-  void Serve(const MapSnapshot& snapshot, bool final_save);
-  Status SavePeriodic(const MapSnapshot& snapshot);
+  void Serve(std::shared_ptr<const MapSnapshot> snapshot);
+  void CollectDiskResults();
+  Status SaveRun(const MapSnapshot& snapshot);
+  void ResumeIfUnclean();
   Status ApplyRealtime(std::string_view name, const ThreadSettings& settings);
 
   RunOptions options_;
@@ -116,7 +132,12 @@ class Daemon final : public ControlServer::Handler {
   StopSignals* signals_ = nullptr;
   SystemdNotifier notifier_;
   std::unique_ptr<ControlServer> server_;
+  std::optional<RunStore> runs_;
   std::optional<MapStore> map_store_;
+  std::unique_ptr<DiskWriter> disk_;
+  std::string run_dir_;
+  std::string resumed_from_ = "none";  // the run resumed from, or none
+  std::string resume_error_;           // why a resume was not possible (status, log)
   std::unique_ptr<Channel<ReceivedScan>> scans_;
   std::unique_ptr<Channel<OdometrySample>> odometry_;
   std::unique_ptr<slam::ParticleFilter> filter_;
@@ -137,10 +158,17 @@ class Daemon final : public ControlServer::Handler {
   std::uint64_t odometry_sequence_ = 0;
   std::optional<PoseMessage> last_scan_message_;
   std::optional<PoseMessage> last_odometry_message_;
-  // Map saves (I/O thread only).
+  // Map saves (I/O thread only; the writing happens on the disk thread).
   std::vector<SaveRequest> save_requests_;
   std::uint64_t periodic_request_ = 0;  // 0: none outstanding
+  std::uint64_t periodic_ticket_ = 0;   // the periodic save being written, 0: none
   std::uint64_t maps_saved_ = 0;
+  std::uint64_t map_generation_ = 0;
+  std::uint64_t save_failures_ = 0;
+  std::uint64_t saves_skipped_ = 0;     // periodic saves skipped: the previous one still writing
+  std::uint64_t save_map_refused_ = 0;  // rate limit, pending bound, path outside the state dir
+  std::int64_t last_save_map_ns_ = 0;
+  std::string last_save_error_;
   // Watchdog: heartbeats at the last ping.
   std::uint64_t lidar_beat_ = 0;
   std::uint64_t odometry_beat_ = 0;
@@ -194,11 +222,18 @@ Status Daemon::Start() {
       return s;
     }
   }
+  // A file-size limit (ulimit -f) must fail a save, not kill the daemon.
+  ::signal(SIGXFSZ, SIG_IGN);
   std::error_code error;
   std::filesystem::create_directories(config_.output.state_dir, error);
-  auto store = MapStore::Open(config_.output.state_dir, config_.output.map_name);
+  auto runs = RunStore::Open(config_.output.state_dir);
+  if (!runs.ok()) return runs.error();
+  runs_.emplace(std::move(*runs));
+  run_dir_ = runs_->run_dir();
+  auto store = MapStore::Open(run_dir_, config_.output.map_name);
   if (!store.ok()) return store.error();
   map_store_.emplace(std::move(*store));
+  disk_ = std::make_unique<DiskWriter>(kMaxDiskJobs);
 
   // The degeneracy source first: it decides whether the matcher must compute Hessians.
   std::vector<slam::DegeneracySourceEntry> sources = slam::BuiltinDegeneracySources();
@@ -229,6 +264,7 @@ Status Daemon::Start() {
   auto filter = slam::ParticleFilter::Create(config_.filter, config_.seed);
   if (!filter.ok()) return Error{"[slam] " + filter.error().message};
   filter_ = std::move(*filter);
+  ResumeIfUnclean();
 
   auto inputs = OpenInputs(config_, options_.replay);
   if (!inputs.ok()) return inputs.error();
@@ -256,9 +292,13 @@ Status Daemon::Start() {
   slam_ = std::make_unique<SlamWorker>(*filter_, *source_, *scans_, *odometry_, slam_options,
                                        health_.slam);
 
+  ControlLimits limits;
+  limits.max_clients = static_cast<std::size_t>(config_.output.max_clients);
+  limits.max_output_bytes = static_cast<std::size_t>(config_.control.max_output_bytes);
+  limits.commands_per_poll = static_cast<std::size_t>(config_.control.commands_per_poll);
+  limits.idle_timeout_s = config_.control.idle_timeout_s;
   auto server = ControlServer::Listen(config_.output.socket_path,
-                                      static_cast<unsigned>(config_.output.socket_mode),
-                                      static_cast<std::size_t>(config_.output.max_clients));
+                                      static_cast<unsigned>(config_.output.socket_mode), limits);
   if (!server.ok()) return server.error();
   server_ = std::move(*server);
 
@@ -271,6 +311,34 @@ Status Daemon::Start() {
   tracker_.emplace(config_.lidar.silence_timeout_s, config_.odometry.silence_timeout_s,
                    MonotonicNowNs());
   return StartThreads();
+}
+
+// After an unclean stop (no clean-stop mark in the newest runs) the filter continues from the
+// newest resume.state: its map, every particle at its pose. Anything unreadable starts a new map
+// (the old files stay where they are) and says why.
+void Daemon::ResumeIfUnclean() {
+  const std::optional<std::uint64_t> from = runs_->ResumableRun();
+  if (config_.output.resume && from) {
+    const std::string path = runs_->RunDir(*from) + "/" + RunStore::kResumeFile;
+    Result<ResumeState> state = ReadResumeState(path);
+    Status resumed = state.ok() ? filter_->ResumeFrom(*state->grid, state->point.map_pose)
+                                : Status(state.error());
+    if (resumed.ok()) {
+      resumed_from_ = runs_->RunName(*from);
+      const Pose2D& pose = state->point.map_pose;
+      spdlog::warn(
+          "the previous run did not stop cleanly: resuming run {}'s map and pose (x={:.3f} "
+          "y={:.3f} yaw={:.3f}, {} readings in)",
+          resumed_from_, pose.x_m, pose.y_m, pose.yaw_rad, state->point.readings);
+    } else {
+      resume_error_ = resumed.error().message;
+      spdlog::error("cannot resume: {}; starting a new map (the old files stay)", resume_error_);
+    }
+  } else if (from) {
+    spdlog::info("the previous run did not stop cleanly; [output] resume = false: new map");
+  }
+  const std::size_t pruned = runs_->Prune(static_cast<std::size_t>(config_.output.keep_runs), from);
+  if (pruned > 0) spdlog::info("removed the {} oldest run folder(s) ([output] keep_runs)", pruned);
 }
 
 Status Daemon::StartThreads() {
@@ -364,60 +432,138 @@ std::string Daemon::PoseReply() {
 
 std::string Daemon::StatusReply() {
   const std::int64_t now_ns = MonotonicNowNs();
-  return fmt::format("{} pose_quality={} maps_saved={} map_generation={} uptime_s={:.1f}",
-                     tracker_->StatusLine(health_, now_ns, OverallState()),
-                     PoseQualityName(Quality()), maps_saved_, map_store_->generation(),
-                     NsToSeconds(now_ns - start_ns_));
+  const ControlStats& control = server_->stats();
+  return fmt::format(
+      "{} pose_quality={} run={} resumed_from={} maps_saved={} map_generation={} "
+      "save_failures={} saves_skipped={} save_map_refused={} clients={} stream_lines_dropped={} "
+      "clients_closed_slow={} clients_closed_idle={} clients_closed_long_line={} "
+      "clients_refused={} commands={} status_lines_dropped={} uptime_s={:.1f}",
+      tracker_->StatusLine(health_, now_ns, OverallState()), PoseQualityName(Quality()),
+      runs_->RunName(runs_->run_id()), resumed_from_, maps_saved_, map_generation_, save_failures_,
+      saves_skipped_, save_map_refused_, server_->client_count(), control.stream_lines_dropped,
+      control.closed_slow, control.closed_idle, control.closed_long_line, control.refused,
+      control.commands, disk_->lines_dropped(), NsToSeconds(now_ns - start_ns_));
 }
 
 std::optional<std::string> Daemon::SaveMap(ControlServer::ClientId client,
                                            const std::string& path) {
+  Result<std::string> stem = ResolveSaveMapPath(config_.output.state_dir, path);
+  if (!stem.ok()) {
+    ++save_map_refused_;
+    return "error " + OneLine(stem.error().message);
+  }
+  const std::int64_t now_ns = MonotonicNowNs();
+  const std::int64_t interval_ns = SecondsToNs(config_.control.save_map_min_interval_s);
+  if (last_save_map_ns_ != 0 && now_ns - last_save_map_ns_ < interval_ns) {
+    ++save_map_refused_;
+    return fmt::format("error save-map refused: at most one per {:.1f} s (retry in {:.1f} s)",
+                       config_.control.save_map_min_interval_s,
+                       NsToSeconds(last_save_map_ns_ + interval_ns - now_ns));
+  }
+  if (save_requests_.size() >= static_cast<std::size_t>(config_.control.max_pending_saves)) {
+    ++save_map_refused_;
+    return fmt::format("error save-map refused: {} saves pending", save_requests_.size());
+  }
+  last_save_map_ns_ = now_ns;
+  save_requests_.push_back({client, *stem, slam_->finished() ? 0 : slam_->RequestSnapshot(), 0});
   if (slam_->finished()) {
     // The SLAM thread has stopped serving snapshots: render here, the filter is idle.
-    std::unique_ptr<MapSnapshot> snapshot = slam_->SnapshotNow();
-    Result<std::string> saved = SaveMapPair(path, snapshot->image);
-    return saved.ok() ? "ok saved=" + EscapeValue(*saved) : "error " + saved.error().message;
+    Serve(std::shared_ptr<const MapSnapshot>(slam_->SnapshotNow()));
   }
-  save_requests_.push_back({client, path, slam_->RequestSnapshot()});
   return std::nullopt;
 }
 
-Status Daemon::SavePeriodic(const MapSnapshot& snapshot) {
+// The periodic save of this run: map generation, trajectory, resume state (disk thread).
+Status Daemon::SaveRun(const MapSnapshot& snapshot) {
   Result<std::string> saved = map_store_->Save(snapshot.image);
   if (!saved.ok()) return saved.error();
-  ++maps_saved_;
   if (config_.output.write_trajectory) {
-    const std::string path = config_.output.state_dir + "/trajectory.tum";
-    if (Status s = WriteTumFile(path, snapshot.trajectory); !s) return s;
+    if (Status s = WriteTumFile(run_dir_ + "/trajectory.tum", snapshot.trajectory); !s) return s;
+  }
+  if (snapshot.tiles.tile_count > 0) {
+    Result<std::string> bytes = EncodeResumeState(snapshot.tiles, snapshot.point);
+    if (!bytes.ok()) return bytes.error();
+    if (Status s = WriteFileAtomically(run_dir_ + "/" + RunStore::kResumeFile, *bytes); !s) {
+      return s;
+    }
   }
   return Status::Ok();
 }
 
-void Daemon::Serve(const MapSnapshot& snapshot, bool final_save) {
-  if (!final_save && periodic_request_ != 0 && snapshot.request >= periodic_request_) {
+void Daemon::Serve(std::shared_ptr<const MapSnapshot> snapshot) {
+  if (periodic_request_ != 0 && snapshot->request >= periodic_request_) {
     periodic_request_ = 0;
-    if (Status s = SavePeriodic(snapshot); !s) {
-      spdlog::error("saving the map: {}", s.error().message);
+    if (periodic_ticket_ != 0) {
+      ++saves_skipped_;  // the last one is still being written: the disk is slow or full
     } else {
-      spdlog::debug("map saved: {} ({}x{} cells)", map_store_->yaml_path(), snapshot.image.width,
-                    snapshot.image.height);
+      MapStore* store = &*map_store_;
+      std::optional<std::uint64_t> ticket = disk_->Submit([this, snapshot, store] {
+        if (Status s = SaveRun(*snapshot); !s) return Result<std::string>(s.error());
+        return Result<std::string>(std::to_string(store->generation()));
+      });
+      if (ticket) {
+        periodic_ticket_ = *ticket;
+      } else {
+        ++saves_skipped_;
+      }
     }
   }
-  std::erase_if(save_requests_, [&](const SaveRequest& request) {
-    if (!final_save && request.request > snapshot.request) return false;
-    Result<std::string> saved = SaveMapPair(request.path, snapshot.image);
-    if (saved.ok()) {
-      spdlog::info("map saved on request: {}", *saved);
-      server_->Reply(request.client, "ok saved=" + EscapeValue(*saved));
+  for (SaveRequest& request : save_requests_) {
+    if (request.ticket != 0 || request.request > snapshot->request) continue;
+    const std::string stem = request.path;
+    std::optional<std::uint64_t> ticket =
+        disk_->Submit([snapshot, stem] { return SaveMapPair(stem, snapshot->image); });
+    if (ticket) {
+      request.ticket = *ticket;
     } else {
-      server_->Reply(request.client, "error " + saved.error().message);
+      server_->Reply(request.client, "error save-map refused: the disk is busy");
+      request.ticket = ~std::uint64_t{0};
     }
-    return true;
-  });
+  }
+  std::erase_if(save_requests_,
+                [](const SaveRequest& request) { return request.ticket == ~std::uint64_t{0}; });
+}
+
+void Daemon::CollectDiskResults() {
+  for (DiskWriter::Done& done : disk_->TakeDone()) {
+    if (done.ticket == periodic_ticket_) {
+      periodic_ticket_ = 0;
+      if (done.result.ok()) {
+        ++maps_saved_;
+        map_generation_ = std::stoull(*done.result);
+        last_save_error_.clear();
+        spdlog::debug("map saved: {} generation {}", map_store_->yaml_path(), map_generation_);
+      } else {
+        ++save_failures_;
+        // Logged when it changes, not every period of a full disk.
+        if (done.result.error().message != last_save_error_) {
+          spdlog::error("saving the map: {} (the last committed map stays)",
+                        done.result.error().message);
+        }
+        last_save_error_ = done.result.error().message;
+      }
+      continue;
+    }
+    for (SaveRequest& request : save_requests_) {
+      if (request.ticket != done.ticket) continue;
+      if (done.result.ok()) {
+        spdlog::info("map saved on request: {}", *done.result);
+        server_->Reply(request.client, "ok saved=" + EscapeValue(*done.result));
+      } else {
+        server_->Reply(request.client, "error " + OneLine(done.result.error().message));
+      }
+      request.ticket = ~std::uint64_t{0};
+    }
+  }
+  std::erase_if(save_requests_,
+                [](const SaveRequest& request) { return request.ticket == ~std::uint64_t{0}; });
 }
 
 void Daemon::CollectSnapshot() {
-  if (std::unique_ptr<MapSnapshot> snapshot = slam_->TakeSnapshot()) Serve(*snapshot, false);
+  if (std::unique_ptr<MapSnapshot> snapshot = slam_->TakeSnapshot()) {
+    Serve(std::shared_ptr<const MapSnapshot>(std::move(snapshot)));
+  }
+  CollectDiskResults();
 }
 
 void Daemon::TrackHealth(std::int64_t now_ns) {
@@ -479,10 +625,7 @@ void Daemon::StatusTick(std::int64_t now_ns) {
   }
   const std::string line = StatusReply();
   spdlog::debug("{}", line);
-  if (config_.output.status_log) {
-    std::ofstream log(config_.output.state_dir + "/status.log", std::ios::app);
-    log << line << '\n';
-  }
+  if (config_.output.status_log) disk_->AppendLine(run_dir_ + "/status.log", line);
   (void)notifier_.SetStatus(fmt::format(
       "{}: lidar {} {:.1f} Hz, odometry {} {:.1f} Hz, {} updates, a={:.2f}, Neff={:.1f}",
       OverallState(), InputStateName(tracker_->lidar_state()), tracker_->lidar_scan_rate_hz(),
@@ -588,13 +731,30 @@ int Daemon::Shutdown() {
   odometry_reader_->RequestShutdown();
   for (std::thread& thread : threads_) thread.join();
   threads_.clear();
-  const std::unique_ptr<MapSnapshot> snapshot = slam_->SnapshotNow();
-  const Status saved = SavePeriodic(*snapshot);
-  if (!saved.ok()) spdlog::error("saving at exit: {}", saved.error().message);
-  Serve(*snapshot, true);  // answers save-map requests still waiting
+  const std::shared_ptr<const MapSnapshot> snapshot(slam_->SnapshotNow());
+  // Requests still waiting get this last map; then the disk thread finishes everything queued.
+  for (SaveRequest& request : save_requests_) request.request = 0;
+  periodic_request_ = 0;  // saved below, on this thread
+  Serve(snapshot);
+  disk_->WaitIdle();
+  CollectDiskResults();
+  const Status saved = SaveRun(*snapshot);
+  if (!saved.ok()) {
+    spdlog::error("saving at exit: {}", saved.error().message);
+  } else {
+    map_generation_ = map_store_->generation();
+    ++maps_saved_;
+  }
   TrackHealth(MonotonicNowNs());
   StatusTick(MonotonicNowNs());
+  disk_->WaitIdle();
   spdlog::info("{}", StatusReply());
+  // Only now is the run complete: the next start begins a new map instead of resuming.
+  if (saved.ok()) {
+    if (Status s = runs_->MarkCleanStop(stop_reason_); !s) {
+      spdlog::error("marking the clean stop: {}", s.error().message);
+    }
+  }
   const slam::FilterStats stats = filter_->Stats();
   spdlog::info("stopped: {} readings, {} updates, {} resamples; map {}, trajectory {} poses",
                stats.readings, stats.updates, stats.resamples, map_store_->yaml_path(),
@@ -609,9 +769,10 @@ int Daemon::Run() {
     return kExitFailure;
   }
   spdlog::info(
-      "doa-slamd running: lidar {}, odometry {}, doa {}, {} particles, socket {}, state {}",
+      "doa-slamd running: lidar {}, odometry {}, doa {}, {} particles, socket {}, run {}{}",
       lidar_->Describe(), odometry_reader_->Describe(), source_->Name(), config_.filter.particles,
-      server_->path(), config_.output.state_dir);
+      server_->path(), run_dir_,
+      resumed_from_ == "none" ? "" : " (resumed from run " + resumed_from_ + ")");
   (void)notifier_.Ready("waiting for lidar and odometry");
   Loop();
   return Shutdown();

@@ -3,8 +3,10 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -123,64 +125,99 @@ Result<std::string> SaveMapPair(const std::string& path, const slam::MapImage& i
   return yaml_path;
 }
 
-Result<slam::MapImage> LoadMap(const std::string& yaml_path) {
-  std::ifstream yaml(yaml_path);
-  if (!yaml) return Error{"cannot open map " + yaml_path};
-  slam::MapImage image;
+Result<std::string> ResolveSaveMapPath(const std::string& state_dir, const std::string& path) {
+  const fs::path base = fs::path(state_dir).lexically_normal();
+  fs::path relative = fs::path(path).lexically_normal();
+  if (relative.is_absolute()) {
+    const fs::path inside = relative.lexically_relative(base);
+    if (inside.empty() || *inside.begin() == "..") {
+      return Error{"save-map: " + path + " is outside the state directory " + state_dir};
+    }
+    relative = inside;
+  }
+  std::string stem = relative.string();
+  if (stem.ends_with(".yaml")) stem.resize(stem.size() - 5);
+  relative = fs::path(stem);
+  if (stem.empty() || !relative.has_filename()) return Error{"save-map: empty map name"};
+  for (const fs::path& part : relative) {
+    const std::string name = part.string();
+    const bool plain = !name.empty() && name.front() != '.' && name.size() <= 64 &&
+                       std::all_of(name.begin(), name.end(), [](char c) {
+                         return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' ||
+                                c == '-' || c == '.';
+                       });
+    if (!plain) {
+      return Error{"save-map: \"" + name +
+                   "\" is not a plain name (letters, digits, _ - ., not starting with '.')"};
+    }
+  }
+  // Every directory on the way must be a real directory (no symlink out of the state dir).
+  fs::path at = base;
+  for (const fs::path& part : relative.parent_path()) {
+    at /= part;
+    std::error_code error;
+    const fs::file_status status = fs::symlink_status(at, error);
+    if (error || !fs::is_directory(status)) {
+      return Error{"save-map: " + at.string() + " is not a directory in the state directory"};
+    }
+  }
+  return (base / relative).string();
+}
+
+Result<MapYamlFields> ParseMapYaml(std::string_view text, const std::string& source) {
+  MapYamlFields fields;
   double origin_yaw_rad = 0.0;
-  std::string image_file;
   bool have_resolution = false;
   bool have_origin = false;
-  std::string line;
   int line_number = 0;
-  while (std::getline(yaml, line)) {
+  while (!text.empty()) {
     ++line_number;
+    const std::size_t end = text.find('\n');
+    const std::string_view line = text.substr(0, end);
+    text = end == std::string_view::npos ? std::string_view() : text.substr(end + 1);
     const std::string_view view = Trim(line);
     if (view.empty() || view.front() == '#') continue;
     const std::size_t colon = view.find(':');
     if (colon == std::string_view::npos) {
-      return Error{fmt::format("{}:{}: expected `key: value`", yaml_path, line_number)};
+      return Error{fmt::format("{}:{}: expected `key: value`", source, line_number)};
     }
     const std::string_view key = Trim(view.substr(0, colon));
     const std::string_view value = Trim(view.substr(colon + 1));
     if (key == "image") {
-      image_file = std::string(value);
+      fields.image = std::string(value);
     } else if (key == "resolution") {
-      if (!ParseDouble(value, image.resolution_m) || !(image.resolution_m > 0)) {
-        return Error{fmt::format("{}:{}: bad resolution", yaml_path, line_number)};
+      if (!ParseDouble(value, fields.resolution_m) || !(fields.resolution_m > 0) ||
+          !std::isfinite(fields.resolution_m)) {
+        return Error{fmt::format("{}:{}: bad resolution", source, line_number)};
       }
       have_resolution = true;
     } else if (key == "origin") {
       if (value.size() < 2 || value.front() != '[' || value.back() != ']') {
-        return Error{fmt::format("{}:{}: origin must be [x, y, yaw]", yaml_path, line_number)};
+        return Error{fmt::format("{}:{}: origin must be [x, y, yaw]", source, line_number)};
       }
       std::string_view list = value.substr(1, value.size() - 2);
-      double* targets[] = {&image.origin_x_m, &image.origin_y_m, &origin_yaw_rad};
+      double* targets[] = {&fields.origin_x_m, &fields.origin_y_m, &origin_yaw_rad};
       for (std::size_t i = 0; i < 3; ++i) {
         const std::size_t comma = list.find(',');
         if ((i < 2) == (comma == std::string_view::npos) ||
-            !ParseDouble(list.substr(0, comma), *targets[i])) {
-          return Error{fmt::format("{}:{}: origin must be [x, y, yaw]", yaml_path, line_number)};
+            !ParseDouble(list.substr(0, comma), *targets[i]) || !std::isfinite(*targets[i])) {
+          return Error{fmt::format("{}:{}: origin must be [x, y, yaw]", source, line_number)};
         }
         list = comma == std::string_view::npos ? "" : list.substr(comma + 1);
       }
       have_origin = true;
     }
   }
-  if (image_file.empty() || !have_resolution || !have_origin) {
-    return Error{yaml_path + ": needs image, resolution and origin"};
+  if (fields.image.empty() || !have_resolution || !have_origin) {
+    return Error{source + ": needs image, resolution and origin"};
   }
-  const fs::path pgm_path = fs::path(image_file).is_absolute()
-                                ? fs::path(image_file)
-                                : fs::path(yaml_path).parent_path() / image_file;
-  std::ifstream pgm(pgm_path, std::ios::binary);
-  if (!pgm) return Error{fmt::format("{}: cannot open image {}", yaml_path, pgm_path.string())};
-  std::stringstream buffer;
-  buffer << pgm.rdbuf();
-  const std::string bytes = buffer.str();
+  return fields;
+}
+
+Result<slam::MapImage> DecodePgm(std::string_view bytes, const std::string& where) {
   // Header: "P5" width height maxval, whitespace separated, '#' comments, one byte after maxval.
   std::size_t at = 0;
-  const auto next_token = [&]() -> std::string {
+  const auto next_token = [&]() -> std::string_view {
     while (at < bytes.size()) {
       if (bytes[at] == '#') {
         while (at < bytes.size() && bytes[at] != '\n') ++at;
@@ -194,15 +231,14 @@ Result<slam::MapImage> LoadMap(const std::string& yaml_path) {
     while (at < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[at])) == 0) ++at;
     return bytes.substr(start, at - start);
   };
-  const std::string magic = next_token();
-  const std::string width = next_token();
-  const std::string height = next_token();
-  const std::string maxval = next_token();
-  const std::string where = pgm_path.string();
+  const std::string_view magic = next_token();
+  const std::string_view width = next_token();
+  const std::string_view height = next_token();
+  const std::string_view maxval = next_token();
   if (magic != "P5") return Error{where + ": not a binary PGM (P5)"};
   std::size_t w = 0;
   std::size_t h = 0;
-  const auto parse_size = [](const std::string& text, std::size_t& value) {
+  const auto parse_size = [](std::string_view text, std::size_t& value) {
     const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
     return error == std::errc() && end == text.data() + text.size() && !text.empty();
   };
@@ -216,9 +252,32 @@ Result<slam::MapImage> LoadMap(const std::string& yaml_path) {
     return Error{fmt::format("{}: {} pixel bytes for {}x{} (truncated or torn)", where,
                              bytes.size() < at ? 0 : bytes.size() - at, w, h)};
   }
+  slam::MapImage image;
   image.width = static_cast<int>(w);
   image.height = static_cast<int>(h);
   image.pixels.assign(bytes.begin() + static_cast<std::ptrdiff_t>(at), bytes.end());
+  return image;
+}
+
+Result<slam::MapImage> LoadMap(const std::string& yaml_path) {
+  std::ifstream yaml(yaml_path);
+  if (!yaml) return Error{"cannot open map " + yaml_path};
+  std::stringstream yaml_text;
+  yaml_text << yaml.rdbuf();
+  Result<MapYamlFields> fields = ParseMapYaml(yaml_text.str(), yaml_path);
+  if (!fields.ok()) return fields.error();
+  const fs::path pgm_path = fs::path(fields->image).is_absolute()
+                                ? fs::path(fields->image)
+                                : fs::path(yaml_path).parent_path() / fields->image;
+  std::ifstream pgm(pgm_path, std::ios::binary);
+  if (!pgm) return Error{fmt::format("{}: cannot open image {}", yaml_path, pgm_path.string())};
+  std::stringstream buffer;
+  buffer << pgm.rdbuf();
+  Result<slam::MapImage> image = DecodePgm(buffer.str(), pgm_path.string());
+  if (!image.ok()) return image.error();
+  image->resolution_m = fields->resolution_m;
+  image->origin_x_m = fields->origin_x_m;
+  image->origin_y_m = fields->origin_y_m;
   return image;
 }
 

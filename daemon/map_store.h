@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "common/result.h"
 #include "slam/map_export.h"
@@ -36,6 +37,22 @@ class MapStore {
 // One-shot save of a pair at an explicit place (doa-slamctl save-map PATH): PATH.pgm then
 // PATH.yaml, both atomically; ".yaml" on PATH is optional.
 Result<std::string> SaveMapPair(const std::string& path, const slam::MapImage& image);
+
+// Where `save-map PATH` may write: PATH relative to the state directory (or absolute inside
+// it), made of plain names ([A-Za-z0-9_.-], not starting with '.'), in a directory that exists
+// and is reached without symlinks. Returns the stem (".yaml" removed) or an error for the client.
+Result<std::string> ResolveSaveMapPath(const std::string& state_dir, const std::string& path);
+
+// Parses a map YAML's text (the fields LoadMap needs); errors name `source` and the line.
+struct MapYamlFields {
+  std::string image;
+  double resolution_m = 0.0;
+  double origin_x_m = 0.0;
+  double origin_y_m = 0.0;
+};
+Result<MapYamlFields> ParseMapYaml(std::string_view text, const std::string& source);
+// Decodes a binary PGM (P5, maxval 255) of at most 65536 × 65536 pixels.
+Result<slam::MapImage> DecodePgm(std::string_view bytes, const std::string& source);
 
 // Reads a YAML + PGM pair back and checks that they agree; errors name file and field.
 Result<slam::MapImage> LoadMap(const std::string& yaml_path);

@@ -113,6 +113,7 @@ void SlamWorker::Process(const Pose2D& odometry_pose) {
     health_.last_update_wall_ns.Set(end_ns);
   }
   ++readings_;
+  last_stamp_ns_ = pending_.scan.first_stamp_ns;
   latest_.Store({pending_.scan.first_stamp_ns, filter_.BestPose(), odometry_pose, readings_});
   health_.scans_processed.Add();
   health_.last_scan_wall_ns.Set(MonotonicNowNs());
@@ -143,6 +144,10 @@ std::unique_ptr<MapSnapshot> SlamWorker::SnapshotNow() {
   snapshot->request = snapshot_requested_.load(std::memory_order_acquire);
   snapshot->image = slam::RenderMap(filter_.BestMap());
   snapshot->trajectory = filter_.BestTrajectory();
+  if (readings_ > 0) {
+    snapshot->tiles = CopyGridTiles(filter_.BestMap());
+    snapshot->point = {filter_.BestPose(), last_stamp_ns_, readings_};
+  }
   // As doa-offline writes it: TUM readers expect increasing time (stable for equal stamps).
   std::stable_sort(
       snapshot->trajectory.begin(), snapshot->trajectory.end(),

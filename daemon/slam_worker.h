@@ -22,6 +22,7 @@
 #include "daemon/health.h"
 #include "daemon/lidar_reader.h"
 #include "daemon/odometry_ring.h"
+#include "daemon/resume_state.h"
 #include "daemon/seqlock.h"
 #include "slam/degeneracy_source.h"
 #include "slam/map_export.h"
@@ -42,6 +43,8 @@ struct MapSnapshot {
   std::uint64_t request = 0;  // the request it answers
   slam::MapImage image;
   Trajectory trajectory;
+  GridTiles tiles;    // the same map cell for cell, for resume.state
+  ResumePoint point;  // the best pose at the last reading
 };
 
 struct SlamWorkerOptions {
@@ -92,6 +95,7 @@ class SlamWorker {
   bool has_pending_ = false;
   Seqlock<ScanPose> latest_;
   std::uint64_t readings_ = 0;
+  std::int64_t last_stamp_ns_ = 0;
   std::atomic<bool> finished_{false};
   std::atomic<std::uint64_t> snapshot_requested_{0};
   std::uint64_t snapshot_served_ = 0;

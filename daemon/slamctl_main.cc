@@ -78,9 +78,9 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (command == "save-map" && words.size() == 2) {
-    // The daemon has another working directory: send an absolute path.
-    const std::string path = std::filesystem::absolute(words[1]).string();
-    auto reply = client->Request("save-map " + path, kSaveTimeoutMs);
+    // A name relative to the daemon's state directory (or an absolute path inside it): the
+    // daemon writes nowhere else.
+    auto reply = client->Request("save-map " + words[1], kSaveTimeoutMs);
     if (!reply.ok()) return Fail(reply.error().message);
     std::printf("%s\n", reply->c_str());
     return reply->rfind("ok ", 0) == 0 ? 0 : 1;

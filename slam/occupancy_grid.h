@@ -145,6 +145,9 @@ class OccupancyGrid {
   // (GMapping's gridLine minus its end point), fetching each tile once per run of cells in it.
   void AddVisitsAlongRay(int x0, int y0, int x1, int y1);
   void AddHit(int ix, int iy, double x_m, double y_m);
+  // Overwrites one cell (a saved map restored, daemon/resume_state.h). The window must
+  // already contain the cell (EnsureWindow).
+  void SetCell(int ix, int iy, const Cell& cell) { MutableCell(ix, iy) = cell; }
 
   // How many tiles this grid points at, and how many of them it shares with another grid.
   std::size_t TileCount() const;

@@ -111,6 +111,8 @@ struct ParticleFilter::Impl {
 
   // Reading bookkeeping.
   bool initialised = false;
+  bool resuming = false;  // ResumeFrom: the first reading starts at resume_pose and updates
+  Pose2D resume_pose;
   Pose2D last_odometry;
   std::int64_t last_stamp_ns = 0;
   std::int64_t last_update_stamp_ns = 0;
@@ -125,19 +127,21 @@ struct ParticleFilter::Impl {
 
 void ParticleFilter::Impl::Initialise(const LaserScan& scan, const Pose2D& odometry) {
   // GMapping starts every particle at the initial pose (slam_gmapping: the first odometry pose)
-  // and registers the first scan; all particles share that one map.
+  // and registers the first scan; all particles share that one map. A resumed filter starts
+  // at the saved pose on the saved map (maps[0]) and matches this scan instead.
+  const Pose2D start = resuming ? resume_pose : odometry;
   for (Particle& p : particles) {
-    p.pose = odometry;
+    p.pose = start;
     p.weight = 0.0;
     p.weight_sum = 0.0;
   }
   limits = ResolveRangeLimits(config, scan);
   PrepareRegistrationBeams(scan, limits, config.no_return_clears, config.register_beam_step,
                            registration_beams);
-  RegisterScan(*maps[0], registration_beams, Compose(odometry, config.laser_mount));
+  if (!resuming) RegisterScan(*maps[0], registration_beams, Compose(odometry, config.laser_mount));
   for (std::size_t i = 0; i < particles.size(); ++i) {
     if (i > 0) *maps[i] = *maps[0];
-    particles[i].node = tree.Add(nullptr, odometry, 0);
+    particles[i].node = tree.Add(nullptr, start, 0);
   }
   registration_odometry.push_back(odometry);
   registrations = 1;
@@ -152,10 +156,16 @@ bool ParticleFilter::Impl::AddReading(const LaserScan& scan, const Pose2D& odome
   if (stats.readings > 0 && stamp < last_stamp_ns) ++stats.stamps_backwards;
   last_stamp_ns = stamp;
   ++stats.readings;
+  bool force_update = false;
   if (!initialised) {
     Initialise(scan, odometry);
-    if (config.keep_trajectory) readings.push_back({stamp, odometry, 0});
-    return false;
+    if (!resuming) {
+      if (config.keep_trajectory) readings.push_back({stamp, odometry, 0});
+      return false;
+    }
+    // Resumed: this reading is matched against the saved map (no motion since the start).
+    resuming = false;
+    force_update = true;
   }
   // Motion model on every reading (GMapping's drawFromMotion).
   for (Particle& p : particles) {
@@ -170,7 +180,7 @@ bool ParticleFilter::Impl::AddReading(const LaserScan& scan, const Pose2D& odome
 
   const bool temporal = config.temporal_update_s > 0.0 &&
                         NsToSeconds(stamp - last_update_stamp_ns) > config.temporal_update_s;
-  if (!(linear_distance_m >= config.linear_update_m ||
+  if (!(force_update || linear_distance_m >= config.linear_update_m ||
         angular_distance_rad >= config.angular_update_rad || temporal)) {
     return false;
   }
@@ -364,6 +374,42 @@ Result<std::unique_ptr<ParticleFilter>> ParticleFilter::Create(const FilterConfi
   Status status = ValidateFilterConfig(config);
   if (!status.ok()) return status.error();
   return std::make_unique<ParticleFilter>(config, seed);
+}
+
+Status ParticleFilter::ResumeFrom(const OccupancyGrid& map, const Pose2D& map_pose) {
+  Impl& im = *impl_;
+  if (im.initialised || im.stats.readings > 0) {
+    return Error{"ResumeFrom: the filter has already processed readings"};
+  }
+  int min_ix = 0;
+  int min_iy = 0;
+  int max_ix = 0;
+  int max_iy = 0;
+  if (!map.KnownBounds(min_ix, min_iy, max_ix, max_iy)) return Error{"ResumeFrom: empty map"};
+  if (map.delta_m() != im.config.delta_m) {
+    return Error{"ResumeFrom: the saved map's cells are " + std::to_string(map.delta_m()) +
+                 " m, [slam] delta_m is " + std::to_string(im.config.delta_m)};
+  }
+  OccupancyGrid& target = *im.maps[0];
+  target.EnsureWindow(
+      OccupancyGrid::WindowCovering(target.window(), min_ix, min_iy, max_ix, max_iy));
+  const TileWindow& window = map.window();
+  for (int ty = window.min_ty; ty < window.min_ty + window.tiles_y; ++ty) {
+    for (int tx = window.min_tx; tx < window.min_tx + window.tiles_x; ++tx) {
+      const Tile* tile = map.TileAt(tx, ty);
+      if (tile == nullptr) continue;
+      for (int cy = 0; cy < kTileSize; ++cy) {
+        for (int cx = 0; cx < kTileSize; ++cx) {
+          const Cell& cell = tile->cells[static_cast<std::size_t>((cy << kTileShift) | cx)];
+          if (cell.visits == 0) continue;
+          target.SetCell((tx << kTileShift) | cx, (ty << kTileShift) | cy, cell);
+        }
+      }
+    }
+  }
+  im.resuming = true;
+  im.resume_pose = map_pose;
+  return Status::Ok();
 }
 
 bool ParticleFilter::AddReading(const LaserScan& scan, const Pose2D& odometry_pose) {

@@ -52,6 +52,13 @@ class ParticleFilter {
   static Result<std::unique_ptr<ParticleFilter>> Create(const FilterConfig& config,
                                                         std::uint64_t seed);
 
+  // Before the first reading: continue from a saved map instead of starting empty (a restarted
+  // daemon). Every particle gets `map`'s known cells (copied: `map` may live in another tile
+  // pool) and starts at `map_pose`, as a robot that stood still while it was down; the first
+  // reading is then matched against that map (an update) instead of being registered blindly.
+  // An error once a reading has been added or when `map` is empty.
+  Status ResumeFrom(const OccupancyGrid& map, const Pose2D& map_pose);
+
   // Motion model on every reading. Returns true when this reading triggers an update (see top).
   // The reading's stamp is scan.first_stamp_ns; odometry_pose is the odometry at that stamp.
   bool AddReading(const LaserScan& scan, const Pose2D& odometry_pose);

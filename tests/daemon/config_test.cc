@@ -90,6 +90,7 @@ TEST(Config, ShippedFileStatesTheDefaults) {
   EXPECT_EQ(shipped->queues, empty->queues);
   EXPECT_EQ(shipped->doa, empty->doa);
   EXPECT_EQ(shipped->output, empty->output);
+  EXPECT_EQ(shipped->control, empty->control);
   EXPECT_EQ(shipped->realtime, empty->realtime);
   EXPECT_EQ(shipped->seed, empty->seed);
   EXPECT_EQ(shipped->log_level, empty->log_level);

@@ -1,9 +1,12 @@
 #include <gtest/gtest.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <thread>
@@ -130,6 +133,90 @@ TEST(ControlSocket, ReplacesAStaleSocketButNotAFile) {
   auto refused = ControlServer::Listen(file, 0600, 1);
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.error().message.find("not a socket"), std::string::npos);
+}
+
+// A raw client: connects, sends without ever reading.
+int ConnectRaw(const std::string& path) {
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::snprintf(address.sun_path, sizeof address.sun_path, "%s", path.c_str());
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+// Sends `line` over and over for up to `seconds` without reading a byte; returns true once the
+// server has closed the connection (EPIPE / ECONNRESET), false if it never did.
+bool FloodUntilClosed(int fd, const std::string& line, double seconds, std::size_t* sent_out) {
+  std::string burst;
+  for (int i = 0; i < 256; ++i) burst += line;
+  std::size_t sent = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < deadline) {
+    pollfd p{fd, POLLOUT, 0};
+    if (::poll(&p, 1, 20) <= 0) continue;
+    if ((p.revents & (POLLERR | POLLHUP)) != 0) break;
+    const ssize_t n = ::send(fd, burst.data(), burst.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (n < 0 && (errno == EAGAIN || errno == EINTR)) continue;
+    if (n < 0) break;
+    sent += static_cast<std::size_t>(n);
+  }
+  if (sent_out != nullptr) *sent_out = sent;
+  // Closed by the server: reading drains what it had sent, then EOF or ECONNRESET.
+  char chunk[65536];
+  const auto read_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (std::chrono::steady_clock::now() < read_deadline) {
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 50) <= 0) return false;  // no EOF within 50 ms of silence: still open
+    const ssize_t n = ::recv(fd, chunk, sizeof chunk, MSG_DONTWAIT);
+    if (n == 0 || (n < 0 && errno == ECONNRESET)) return true;
+    if (n < 0 && errno != EAGAIN && errno != EINTR) return true;
+  }
+  return false;
+}
+
+// Issue 23 item 2: `status` sent on and on by a client that never reads. Unbounded, the reply
+// queue grew the daemon by a gigabyte in seconds; bounded, the client is disconnected and the
+// server's buffers stay small.
+TEST(ControlSocket, AClientThatNeverReadsIsDisconnected) {
+  testing::TempDir dir;
+  const std::string path = dir.File("s.sock");
+  auto server = ControlServer::Listen(path, 0600, 4);
+  ASSERT_TRUE(server.ok());
+  ServerThread thread(std::move(*server));
+  const int fd = ConnectRaw(path);
+  ASSERT_GE(fd, 0);
+  std::size_t sent = 0;
+  EXPECT_TRUE(FloodUntilClosed(fd, "status\n", 10.0, &sent))
+      << "still connected after " << sent << " bytes of commands whose replies were never read";
+  ::close(fd);
+  // The others are still served.
+  Result<ControlClient> other = ControlClient::Connect(path);
+  ASSERT_TRUE(other.ok());
+  EXPECT_TRUE(other->Request("pose", kTimeoutMs).ok());
+}
+
+// A command line longer than the limit is refused even when the buffer also holds a newline
+// (the old check only looked while no newline was buffered).
+TEST(ControlSocket, ALongLineIsRefusedWhateverFollowsIt) {
+  testing::TempDir dir;
+  const std::string path = dir.File("s.sock");
+  auto server = ControlServer::Listen(path, 0600, 4);
+  ASSERT_TRUE(server.ok());
+  ServerThread thread(std::move(*server));
+  Result<ControlClient> client = ControlClient::Connect(path);
+  ASSERT_TRUE(client.ok());
+  // One send: a short command, then a 4000-byte one; both newlines arrive in the same read.
+  Result<std::string> help =
+      client->Request("help\nsave-map " + std::string(4000, 'x'), kTimeoutMs);
+  ASSERT_TRUE(help.ok()) << help.error().message;
+  EXPECT_EQ(help->rfind("ok commands=", 0), 0U) << *help;
+  Result<std::string> reply = client->ReadLine(kTimeoutMs);
+  ASSERT_TRUE(reply.ok()) << reply.error().message;
+  EXPECT_EQ(*reply, "error command line too long");
 }
 
 TEST(ControlSocket, ClientReportsAMissingDaemon) {

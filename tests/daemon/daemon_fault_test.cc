@@ -158,13 +158,13 @@ TEST(DaemonFaults, GarbageAndSilenceOnTheLidarLine) {
   EXPECT_EQ(after["pose_quality"], "tracking");
   EXPECT_GT(Field(after, "slam_scans"), Field(during, "slam_scans"));
   // Nothing hidden: the garbage is counted, the scans kept coming after it.
-  Result<ReplyLine> last = ParseReplyLine(LastLine(dir.File("out/status.log")));
+  Result<ReplyLine> last = ParseReplyLine(LastLine(dir.File("out/latest/status.log")));
   ASSERT_TRUE(last.ok());
   EXPECT_GE(Field(last->fields, "lidar_parse_errors"), 2U);
   EXPECT_GE(Field(last->fields, "lidar_discarded_bytes"), 3000U);
   EXPECT_GE(Field(last->fields, "lidar_gaps"), 1U) << "the 1.8 s silence is a packet gap";
   EXPECT_GE(Field(last->fields, "slam_scans"), 20U);
-  EXPECT_TRUE(LoadMap(dir.File("out/map.yaml")).ok());
+  EXPECT_TRUE(LoadMap(dir.File("out/latest/map.yaml")).ok());
 }
 
 TEST(DaemonFaults, StalledAndResumedCanStream) {
@@ -205,7 +205,7 @@ TEST(DaemonFaults, StalledAndResumedCanStream) {
   EXPECT_EQ(after["state"], "running");
   EXPECT_GT(Field(after, "slam_scans"), Field(during, "slam_scans"));
 
-  Result<ReplyLine> last = ParseReplyLine(LastLine(dir.File("out/status.log")));
+  Result<ReplyLine> last = ParseReplyLine(LastLine(dir.File("out/latest/status.log")));
   ASSERT_TRUE(last.ok());
   // Scans of the stall that waited longer than max_odometry_wait_s are dropped and counted;
   // the rest are interpolated across the gap once the odometry returns.
@@ -217,7 +217,7 @@ TEST(DaemonFaults, StalledAndResumedCanStream) {
                 Field(last->fields, "scan_drops"),
             Field(last->fields, "lidar_scans"))
       << "every scan is accounted for";
-  const Trajectory trajectory = ReadTrajectory(dir.File("out/trajectory.tum"));
+  const Trajectory trajectory = ReadTrajectory(dir.File("out/latest/trajectory.tum"));
   EXPECT_EQ(trajectory.size(), processed);
 }
 
@@ -237,10 +237,18 @@ TEST(DaemonFaults, SigtermMidRunSavesAndExitsZero) {
   const Slamctl status = RunSlamctl("--socket " + socket + " status");
   EXPECT_EQ(status.exit_code, 0) << status.output;
   EXPECT_NE(status.output.find("\nlidar=ok\n"), std::string::npos) << status.output;
-  const Slamctl saved = RunSlamctl("--socket " + socket + " save-map " + dir.File("manual"));
+  // save-map writes inside the state directory only (issue 23 item 2).
+  const Slamctl saved = RunSlamctl("--socket " + socket + " save-map manual");
   EXPECT_EQ(saved.exit_code, 0) << saved.output;
-  EXPECT_EQ(saved.output, "ok saved=" + dir.File("manual.yaml") + "\n");
-  EXPECT_TRUE(LoadMap(dir.File("manual.yaml")).ok());
+  EXPECT_EQ(saved.output, "ok saved=" + dir.File("out/manual.yaml") + "\n");
+  EXPECT_TRUE(LoadMap(dir.File("out/manual.yaml")).ok());
+  const Slamctl outside = RunSlamctl("--socket " + socket + " save-map " + dir.File("manual"));
+  EXPECT_NE(outside.exit_code, 0) << outside.output;
+  EXPECT_NE(outside.output.find("outside the state directory"), std::string::npos)
+      << outside.output;
+  const Slamctl escape = RunSlamctl("--socket " + socket + " save-map ../escaped");
+  EXPECT_NE(escape.exit_code, 0) << escape.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.File("escaped.yaml")));
   const Slamctl nobody = RunSlamctl("--socket " + dir.File("nobody.sock") + " pose");
   EXPECT_EQ(nobody.exit_code, 1);
   EXPECT_NE(nobody.output.find("is doa-slamd running?"), std::string::npos) << nobody.output;
@@ -252,25 +260,26 @@ TEST(DaemonFaults, SigtermMidRunSavesAndExitsZero) {
   ASSERT_EQ(WaitForExit(pid, std::chrono::seconds(20)), std::optional<int>(0));
   EXPECT_LT(MonotonicNowNs() - signalled_ns, 5 * kSecondNs) << "[daemon] shutdown bound";
 
-  Result<slam::MapImage> map = LoadMap(dir.File("out/map.yaml"));
+  Result<slam::MapImage> map = LoadMap(dir.File("out/latest/map.yaml"));
   ASSERT_TRUE(map.ok()) << map.error().message;
-  const Trajectory trajectory = ReadTrajectory(dir.File("out/trajectory.tum"));
+  const Trajectory trajectory = ReadTrajectory(dir.File("out/latest/trajectory.tum"));
   EXPECT_GE(trajectory.size(), scans_before) << "nothing processed before SIGTERM is lost";
   EXPECT_LT(trajectory.size(), 40U) << "stopped mid-run, not at the end";
   EXPECT_FALSE(std::filesystem::exists(socket)) << "the socket is removed on exit";
 }
 
 // Kills the daemon while a map save is between creating its temporary file and renaming it:
-// the map committed before must still load, and a restart clears the debris.
-TEST(DaemonFaults, SigkillMidSaveKeepsThePreviousMap) {
+// the map committed before must still load, the restart clears the debris and resumes from it.
+TEST(DaemonFaults, SigkillMidSaveKeepsThePreviousMapAndTheRestartResumes) {
   TempDir dir;
   TinyReplayOptions options;
   options.duration_s = 6.0;
   ASSERT_TRUE(WriteTinyReplay(dir.File("replay"), options).ok());
-  std::filesystem::create_directories(dir.File("out"));
+  std::filesystem::create_directories(dir.File("out/runs"));
   const int watch = ::inotify_init1(IN_CLOEXEC);
   ASSERT_GE(watch, 0);
-  ASSERT_GE(::inotify_add_watch(watch, dir.File("out").c_str(), IN_CREATE | IN_MOVED_TO), 0);
+  // The run folder does not exist yet: watch its parent, then the folder once it appears.
+  ASSERT_GE(::inotify_add_watch(watch, dir.File("out/runs").c_str(), IN_CREATE), 0);
 
   RunOptions run = RealTimeReplay(dir.File("replay"), dir.File("out"));
   run.config.output.map_save_period_s = 0.05;
@@ -285,7 +294,12 @@ TEST(DaemonFaults, SigkillMidSaveKeepsThePreviousMap) {
     for (ssize_t at = 0; at < n && !killed;) {
       const auto* event = reinterpret_cast<const inotify_event*>(buffer + at);
       const std::string name = event->len > 0 ? event->name : "";
-      if ((event->mask & IN_MOVED_TO) != 0 && name == "map.yaml") committed = true;
+      if ((event->mask & IN_ISDIR) != 0 && name == "000001") {
+        ASSERT_GE(::inotify_add_watch(watch, dir.File("out/runs/000001").c_str(),
+                                      IN_CREATE | IN_MOVED_TO),
+                  0);
+      }
+      if ((event->mask & IN_MOVED_TO) != 0 && name == "resume.state") committed = true;
       if ((event->mask & IN_CREATE) != 0 && committed && name.find(".tmp.") != std::string::npos) {
         ::kill(pid, SIGKILL);  // a save is in flight: its temp file exists, not yet renamed
         killed = true;
@@ -299,18 +313,26 @@ TEST(DaemonFaults, SigkillMidSaveKeepsThePreviousMap) {
   EXPECT_EQ(WaitForExit(pid, kRunTimeout, &signal_number), std::nullopt);
   EXPECT_EQ(signal_number, SIGKILL);
 
-  Result<slam::MapImage> previous = LoadMap(dir.File("out/map.yaml"));
+  Result<slam::MapImage> previous = LoadMap(dir.File("out/runs/000001/map.yaml"));
   ASSERT_TRUE(previous.ok()) << previous.error().message;
-  // The next start (MapStore::Open) removes the killed save's temp file or orphaned image.
-  Result<MapStore> store = MapStore::Open(dir.File("out"), "map");
-  ASSERT_TRUE(store.ok());
-  for (const auto& entry : std::filesystem::directory_iterator(dir.File("out"))) {
-    const std::string name = entry.path().filename().string();
-    EXPECT_EQ(name.find("map") == 0 && name.find(".tmp.") != std::string::npos, false) << name;
-  }
-  Result<slam::MapImage> reloaded = LoadMap(dir.File("out/map.yaml"));
+  EXPECT_FALSE(std::filesystem::exists(dir.File("out/runs/000001/clean-stop")));
+  const std::string map_before = ReadText(dir.File("out/runs/000001/map.yaml"));
+
+  // The restart: a new run folder, resumed from the killed one, whose files stay untouched.
+  const pid_t again = ForkDaemon(RealTimeReplay(dir.File("replay"), dir.File("out")));
+  ASSERT_TRUE(WaitForSocket(dir.File("out/doa-slamd.sock"), std::chrono::seconds(10)));
+  const auto status = QueryStatus(dir.File("out/doa-slamd.sock"));
+  ASSERT_EQ(::kill(again, SIGTERM), 0);
+  EXPECT_EQ(WaitForExit(again, kRunTimeout), std::optional<int>(0));
+  EXPECT_EQ(status.count("run") ? status.at("run") : "", "000002");
+  EXPECT_EQ(status.count("resumed_from") ? status.at("resumed_from") : "", "000001");
+  EXPECT_EQ(ReadText(dir.File("out/runs/000001/map.yaml")), map_before)
+      << "a later run never overwrites an earlier run's files";
+  Result<slam::MapImage> reloaded = LoadMap(dir.File("out/runs/000001/map.yaml"));
   ASSERT_TRUE(reloaded.ok()) << reloaded.error().message;
   EXPECT_EQ(reloaded->pixels, previous->pixels);
+  EXPECT_TRUE(std::filesystem::exists(dir.File("out/runs/000002/clean-stop")));
+  EXPECT_TRUE(LoadMap(dir.File("out/latest/map.yaml")).ok());
 }
 
 }  // namespace

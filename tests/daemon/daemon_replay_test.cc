@@ -70,21 +70,21 @@ TEST(DaemonReplay, AsFastAsPossibleIsDeterministicAndFollowsTheRoute) {
     const pid_t pid = ForkDaemon(ReplayRun(dir.File("replay"), dir.File(out), true));
     ASSERT_EQ(WaitForExit(pid, kRunTimeout), std::optional<int>(0)) << out;
   }
-  const std::string first = ReadText(dir.File("out-a/trajectory.tum"));
-  EXPECT_EQ(first, ReadText(dir.File("out-b/trajectory.tum")))
+  const std::string first = ReadText(dir.File("out-a/latest/trajectory.tum"));
+  EXPECT_EQ(first, ReadText(dir.File("out-b/latest/trajectory.tum")))
       << "a lossless replay must give the same trajectory every time";
-  const Trajectory trajectory = ReadTrajectory(dir.File("out-a/trajectory.tum"));
+  const Trajectory trajectory = ReadTrajectory(dir.File("out-a/latest/trajectory.tum"));
   // Every revolution but the partial first one and the last (no odometry after it).
   EXPECT_GE(trajectory.size() + 3, replay->revolutions);
   ExpectFollowsTheRoute(trajectory, options, 0.05, 0.03);
 
-  Result<slam::MapImage> map = LoadMap(dir.File("out-a/map.yaml"));
+  Result<slam::MapImage> map = LoadMap(dir.File("out-a/latest/map.yaml"));
   ASSERT_TRUE(map.ok()) << map.error().message;
   const auto occupied = std::count(map->pixels.begin(), map->pixels.end(), slam::kPixelOccupied);
   EXPECT_GT(occupied, 100) << "the walls should be in the map";
 
   // The status log's last line tells the truth about the run.
-  const std::string last = LastLine(dir.File("out-a/status.log"));
+  const std::string last = LastLine(dir.File("out-a/latest/status.log"));
   EXPECT_NE(last.find("lidar_parse_errors=0"), std::string::npos) << last;
   EXPECT_NE(last.find("scan_drops=0"), std::string::npos) << last;
   EXPECT_NE(last.find("odometry_drops=0"), std::string::npos) << last;
@@ -126,7 +126,7 @@ TEST(DaemonReplay, LosslessReplayEqualsTheOfflineReference) {
   // sim's reader discards the revolution still in the assembler when m10p.bin ends; the daemon
   // flushes it at the end of the stream (ScanAssembler::Flush) and processes it, since its
   // odometry is there. Every pose before it must be identical, to the last digit.
-  const std::string daemon_text = ReadText(dir.File("daemon/trajectory.tum"));
+  const std::string daemon_text = ReadText(dir.File("daemon/latest/trajectory.tum"));
   const std::string reference_text = FormatTum(reference);
   ASSERT_EQ(daemon_text.compare(0, reference_text.size(), reference_text), 0)
       << "daemon:\n"
@@ -165,8 +165,8 @@ TEST(DaemonReplay, BacklogAfterAStallGetsItsSampleTimesBack) {
     const RunOptions run = ReplayRun(dir.File(name), dir.File(std::string("out-") + name), true);
     ASSERT_EQ(WaitForExit(ForkDaemon(run), kRunTimeout), std::optional<int>(0)) << name;
   }
-  const Trajectory steady = ReadTrajectory(dir.File("out-replay/trajectory.tum"));
-  const Trajectory stalled = ReadTrajectory(dir.File("out-stalled/trajectory.tum"));
+  const Trajectory steady = ReadTrajectory(dir.File("out-replay/latest/trajectory.tum"));
+  const Trajectory stalled = ReadTrajectory(dir.File("out-stalled/latest/trajectory.tum"));
   ASSERT_GT(steady.size(), 30U);
   // Every revolution of each run has one of the other run within the restamper's slack (5 % of
   // a revolution per revolution of backlog): none kept a stamp from the stall's end, and none
@@ -187,7 +187,7 @@ TEST(DaemonReplay, BacklogAfterAStallGetsItsSampleTimesBack) {
   EXPECT_LT(worst_stamp_s, 0.06) << "a revolution kept a stamp from the stall's end";
   ExpectFollowsTheRoute(stalled, options, 0.05, 0.03);
 
-  const std::string last = LastLine(dir.File("out-stalled/status.log"));
+  const std::string last = LastLine(dir.File("out-stalled/latest/status.log"));
   const std::size_t at = last.find("lidar_restamped=");
   ASSERT_NE(at, std::string::npos) << last;
   EXPECT_GE(std::stoul(last.substr(at + 16)), 10U) << last;
@@ -245,8 +245,8 @@ TEST(DaemonReplay, PtyAndCandumpMatchTheLosslessReplay) {
   ::close(pty->master_fd);
   ASSERT_EQ(WaitForExit(pid, kRunTimeout), std::optional<int>(0));
 
-  const Trajectory expected = ReadTrajectory(dir.File("reference/trajectory.tum"));
-  const Trajectory actual = ReadTrajectory(dir.File("pty/trajectory.tum"));
+  const Trajectory expected = ReadTrajectory(dir.File("reference/latest/trajectory.tum"));
+  const Trajectory actual = ReadTrajectory(dir.File("pty/latest/trajectory.tum"));
   ASSERT_FALSE(expected.empty());
   // Same scans, stamped on the pty side at their index time plus the delivery delay.
   const double shift_s = NsToSeconds(start_ns - origin_ns);
@@ -270,7 +270,7 @@ TEST(DaemonReplay, PtyAndCandumpMatchTheLosslessReplay) {
       "pty vs lossless replay: %zu of %zu scans compared, max %.4f m, %.4f rad; writer at most "
       "%.1f ms late\n",
       compared, expected.size(), worst_m, worst_rad, static_cast<double>(worst_lateness_ns) * 1e-6);
-  EXPECT_TRUE(LoadMap(dir.File("pty/map.yaml")).ok());
+  EXPECT_TRUE(LoadMap(dir.File("pty/latest/map.yaml")).ok());
   // A writer that could not keep the 288 packets/s schedule means the machine starved the test
   // of CPU; the daemon's lidar thread (SCHED_OTHER here) was then starved too, and its
   // assembler rightly ends revolutions at gaps over 100 ms. Pose equality means nothing then.

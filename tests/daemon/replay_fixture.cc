@@ -85,6 +85,7 @@ Result<TinyReplay> WriteTinyReplay(const std::string& dir, const TinyReplayOptio
   std::vector<m10p::PacketRecord> index;
   std::vector<double> ranges;
   const auto end_ns = kTinyReplayStartNs + static_cast<std::int64_t>(o.duration_s * 1e9);
+  const auto start_ns = kTinyReplayStartNs + static_cast<std::int64_t>(o.start_s * 1e9);
   while (writer.plan().stamp_ns < end_ns) {
     const m10p::PacketPlan& plan = writer.plan();
     ranges.assign(plan.point_count, 0.0);
@@ -95,7 +96,13 @@ Result<TinyReplay> WriteTinyReplay(const std::string& dir, const TinyReplayOptio
           CastRay(walls, pose.x_m, pose.y_m, pose.yaw_rad + plan.scan_angle_rad[k]);
       ranges[k] = range <= 25.0 ? range : std::numeric_limits<double>::quiet_NaN();
     }
-    index.push_back(writer.AppendPacket(ranges, bytes));
+    const std::size_t kept = bytes.size();
+    m10p::PacketRecord record = writer.AppendPacket(ranges, bytes);
+    if (record.stamp_ns < start_ns) {
+      bytes.resize(kept);  // before this part of the drive: the packet is not in the folder
+      continue;
+    }
+    index.push_back(record);
   }
   summary.packets = index.size();
   summary.revolutions = index.size() / 24;
@@ -116,6 +123,7 @@ Result<TinyReplay> WriteTinyReplay(const std::string& dir, const TinyReplayOptio
        stamp += 20'000'000) {
     const double t = static_cast<double>(stamp - kTinyReplayStartNs) * 1e-9;
     if (t >= o.can_gap_start_s && t < o.can_gap_end_s) continue;
+    if (t < o.start_s - 0.1) continue;
     const double travelled = t + 0.1;  // seconds of motion since the first frame
     const double left_m =
         (o.linear_velocity_mps - o.angular_velocity_radps * half_track) * travelled;

@@ -14,6 +14,9 @@ namespace doa::daemon::testing {
 
 struct TinyReplayOptions {
   double duration_s = 4.0;
+  // Only the drive from start_s on (the same packets and frames as a folder from 0 has, so
+  // a folder cut in two at start_s continues the other exactly; the odometer keeps counting).
+  double start_s = 0.0;
   double linear_velocity_mps = 0.3;
   double angular_velocity_radps = 0.1;
   // CAN silence: no frames with stamps in [gap_start_s, gap_end_s) after the start (0 = none).
