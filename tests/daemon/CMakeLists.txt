@@ -3,7 +3,8 @@ doa_test(NAME daemon_base_test
   SOURCES odometry_ring_test.cc control_protocol_test.cc control_socket_test.cc
           sd_notify_test.cc stop_signals_test.cc health_test.cc
   DEPS doa::daemon_base)
-doa_test(NAME daemon_config_test SOURCES config_test.cc map_store_test.cc DEPS doa::daemon)
+doa_test(NAME daemon_config_test SOURCES config_test.cc map_store_test.cc run_store_test.cc
+  DEPS doa::daemon)
 
 # End-to-end: the daemon forked on tiny replay folders written with the drivers' encoders.
 doa_library(NAME doa_daemon_test_support SOURCES replay_fixture.cc daemon_harness.cc
@@ -25,3 +26,5 @@ doa_test(NAME daemon_firmware_test SOURCES firmware_test.cc DEPS doa::common)
 if(TEST daemon_replay_test)  # not defined in builds without tests (the fuzz preset)
   set_tests_properties(daemon_replay_test PROPERTIES RUN_SERIAL TRUE)
 endif()
+doa_test(NAME daemon_resume_test SOURCES daemon_resume_test.cc
+  DEPS doa::daemon_test_support fmt::fmt)

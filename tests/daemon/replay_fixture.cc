@@ -102,6 +102,7 @@ Result<TinyReplay> WriteTinyReplay(const std::string& dir, const TinyReplayOptio
       bytes.resize(kept);  // before this part of the drive: the packet is not in the folder
       continue;
     }
+    record.offset_bytes = kept;  // the writer counts every byte it produced
     index.push_back(record);
   }
   summary.packets = index.size();
