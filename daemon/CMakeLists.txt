@@ -10,6 +10,7 @@ doa_library(NAME doa_daemon_base
 
 doa_library(NAME doa_daemon
   SOURCES config.cc config_table.cc map_store.cc run_store.cc resume_state.cc disk_writer.cc
+          replay_meta.cc
           inputs.cc lidar_reader.cc odometry_reader.cc
           slam_worker.cc daemon.cc command_line.cc
   DEPS PkgConfig::TOMLPLUSPLUS spdlog::spdlog ZLIB::ZLIB doa::nn_factor_source doa::m10p_io

@@ -171,6 +171,13 @@ void ReadSection(ConfigTable& root, const char* name, Reader&& read) {
 }  // namespace
 
 Result<DaemonConfig> ParseConfig(const std::string& text, const std::string& source_name) {
+  DaemonConfig config;
+  if (Status status = OverlayConfig(text, source_name, config); !status) return status.error();
+  return config;
+}
+
+Status OverlayConfig(const std::string& text, const std::string& source_name,
+                     DaemonConfig& config) {
   toml::table document;
   try {
     document = toml::parse(text, source_name);
@@ -178,7 +185,6 @@ Result<DaemonConfig> ParseConfig(const std::string& text, const std::string& sou
     return Error{fmt::format("{}:{}:{}: {}", source_name, error.source().begin.line,
                              error.source().begin.column, error.description())};
   }
-  DaemonConfig config;
   ConfigTable root(&document, "", source_name);
   ReadSection(root, "lidar", [&](ConfigTable& t) { ReadLidar(t, config.lidar); });
   ReadSection(root, "odometry", [&](ConfigTable& t) { ReadOdometry(t, config.odometry); });
@@ -194,7 +200,7 @@ Result<DaemonConfig> ParseConfig(const std::string& text, const std::string& sou
   if (Status status = slam::ApplyFilterConfigToml(text, source_name, config.filter); !status) {
     return WithLine(status.error(), document, source_name);
   }
-  return config;
+  return Status::Ok();
 }
 
 Result<DaemonConfig> LoadConfig(const std::string& path) {

@@ -167,5 +167,9 @@ struct DaemonConfig {
 // Parses TOML text; `source_name` appears in messages ("FILE:LINE: key ...").
 Result<DaemonConfig> ParseConfig(const std::string& text, const std::string& source_name);
 Result<DaemonConfig> LoadConfig(const std::string& path);
+// The same checks on top of an existing configuration: keys present in `text` replace the
+// values in `config` (a replay's meta.txt, daemon/replay_meta.h); on error `config` may be
+// partly changed.
+Status OverlayConfig(const std::string& text, const std::string& source_name, DaemonConfig& config);
 
 }  // namespace doa::daemon

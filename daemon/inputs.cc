@@ -4,9 +4,10 @@
 
 #include <charconv>
 #include <fstream>
-#include <map>
+#include <sstream>
 
 #include "common/monotonic_clock.h"
+#include "daemon/replay_meta.h"
 #include "drivers/can_odom/agilex_protocol.h"
 #include "drivers/can_odom/candump_frame_source.h"
 #include "drivers/can_odom/socketcan_frame_source.h"
@@ -104,50 +105,9 @@ Status ApplyReplayMeta(const std::string& folder, bool update_thresholds, Daemon
   const std::string path = folder + "/meta.txt";
   std::ifstream file(path);
   if (!file) return Error{fmt::format("{}: cannot open (is {} a replay folder?)", path, folder)};
-  std::map<std::string, std::string, std::less<>> meta;
-  std::string line;
-  while (std::getline(file, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    const std::size_t equals = line.find('=');
-    if (equals == std::string::npos) continue;
-    meta[line.substr(0, equals)] = line.substr(equals + 1);
-  }
-  Status status;
-  const auto number = [&](std::string_view key, double& value) {
-    const auto it = meta.find(key);
-    if (it == meta.end() || !status.ok()) return;
-    const std::string& text = it->second;
-    double parsed = 0.0;
-    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), parsed);
-    if (error != std::errc() || end != text.data() + text.size()) {
-      status = Error{fmt::format("{}: {}={} is not a number", path, key, text)};
-      return;
-    }
-    value = parsed;
-  };
-  double min_range_m = config.lidar.min_range_m;
-  double max_range_m = config.lidar.max_range_m;
-  number("m10p_angle_offset_deg", config.lidar.angle_offset_deg);
-  number("m10p_min_range_m", min_range_m);
-  number("m10p_max_range_m", max_range_m);
-  number("lidar_mount_x_m", config.filter.laser_mount.x_m);
-  number("lidar_mount_y_m", config.filter.laser_mount.y_m);
-  number("lidar_mount_yaw_rad", config.filter.laser_mount.yaw_rad);
-  number("odometry_track_width_m", config.odometry.effective_track_width_m);
-  if (update_thresholds) {
-    number("linear_update_m", config.filter.linear_update_m);
-    number("angular_update_rad", config.filter.angular_update_rad);
-  }
-  if (!status.ok()) return status;
-  config.lidar.min_range_m = static_cast<float>(min_range_m);
-  config.lidar.max_range_m = static_cast<float>(max_range_m);
-  if (const auto it = meta.find("m10p_clockwise"); it != meta.end()) {
-    if (it->second != "true" && it->second != "false") {
-      return Error{fmt::format("{}: m10p_clockwise must be true or false", path)};
-    }
-    config.lidar.clockwise = it->second == "true";
-  }
-  return Status::Ok();
+  std::stringstream text;
+  text << file.rdbuf();
+  return ApplyReplayMetaText(text.str(), path, update_thresholds, config);
 }
 
 }  // namespace doa::daemon

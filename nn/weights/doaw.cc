@@ -370,6 +370,12 @@ Result<DoawFile> ReadDoawFile(const std::string& path) {
   std::error_code ec;
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
   if (ec) return Fail("cannot open " + path + ": " + ec.message());
+  // Read nothing larger than a network can be (the DOA agent is ~0.5 MB): a wrong path to a
+  // huge file must not allocate its size.
+  if (size > kMaxDoawFileBytes) {
+    return Fail(path + " is " + std::to_string(size) + " bytes, more than a .doaw file can be (" +
+                std::to_string(kMaxDoawFileBytes) + ")");
+  }
   std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
   std::ifstream in(path, std::ios::binary);
   in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));

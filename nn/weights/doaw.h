@@ -56,6 +56,8 @@ Result<std::vector<std::uint8_t>> SerializeDoaw(const DoawFile& file);
 // Parses and validates a whole file image; every rejection names the offending field.
 Result<DoawFile> ParseDoaw(std::span<const std::uint8_t> bytes);
 
+// Files larger than kMaxDoawFileBytes are refused before anything is allocated.
+inline constexpr std::uint64_t kMaxDoawFileBytes = 64ULL << 20;
 Result<DoawFile> ReadDoawFile(const std::string& path);
 Status WriteDoawFile(const std::string& path, const DoawFile& file);
 

@@ -4,6 +4,7 @@ doa_test(NAME daemon_base_test
           sd_notify_test.cc stop_signals_test.cc health_test.cc
   DEPS doa::daemon_base)
 doa_test(NAME daemon_config_test SOURCES config_test.cc map_store_test.cc run_store_test.cc
+          replay_meta_test.cc
   DEPS doa::daemon)
 
 # End-to-end: the daemon forked on tiny replay folders written with the drivers' encoders.
@@ -28,3 +29,10 @@ if(TEST daemon_replay_test)  # not defined in builds without tests (the fuzz pre
 endif()
 doa_test(NAME daemon_resume_test SOURCES daemon_resume_test.cc
   DEPS doa::daemon_test_support fmt::fmt)
+# The unit's hardening: systemd-analyze security exposure <= 2.5, verify silent.
+if(TARGET doa-slamd AND NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME daemon_unit_security_test
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check-unit-security
+            ${PROJECT_SOURCE_DIR}/systemd/doa-slamd.service $<TARGET_FILE:doa-slamd>)
+  set_tests_properties(daemon_unit_security_test PROPERTIES SKIP_RETURN_CODE 77)
+endif()

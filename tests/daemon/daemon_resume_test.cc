@@ -64,9 +64,9 @@ TEST(DaemonResume, ADriveCutInTwoContinuesTheUninterruptedRun) {
   ASSERT_TRUE(WriteTinyReplay(dir.File("whole"), whole).ok());
 
   // The uninterrupted run.
-  ASSERT_EQ(WaitForExit(ForkDaemon(Lossless(dir.File("whole"), dir.File("reference"))),
-                        kRunTimeout),
-            std::optional<int>(0));
+  ASSERT_EQ(
+      WaitForExit(ForkDaemon(Lossless(dir.File("whole"), dir.File("reference"))), kRunTimeout),
+      std::optional<int>(0));
   const Trajectory reference = ReadTrajectory(dir.File("reference/latest/trajectory.tum"));
   ASSERT_GT(reference.size(), 60U);
 

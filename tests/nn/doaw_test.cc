@@ -4,9 +4,13 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <bit>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <random>
 #include <utility>
 
@@ -166,6 +170,23 @@ TEST(DoawTest, RejectsBadTableEntries) {
   std::fill(b.begin() + 128, b.begin() + 128 + 48, 'x');  // name without NUL
   FixCrcs(&b);
   EXPECT_THAT(ParseError(b), HasSubstr("tensor[0].name is not NUL-terminated"));
+}
+
+// Issue 23 item 6: the reader allocated the file's size, whatever it was; a sparse 1 TB file
+// made it throw std::bad_alloc. It refuses before allocating.
+TEST(DoawTest, ReaderCapsWhatItAllocates) {
+  const char* base = std::getenv("TMPDIR");
+  const std::string path = std::string(base != nullptr ? base : "/tmp") + "/doaw-huge-" +
+                           std::to_string(::getpid()) + ".doaw";
+  { std::ofstream file(path, std::ios::binary); }
+  std::error_code error;
+  std::filesystem::resize_file(path, 1ULL << 40, error);  // sparse: no disk used
+  if (error) GTEST_SKIP() << "cannot make a sparse 1 TB file here: " << error.message();
+  Result<DoawFile> file = ReadDoawFile(path);
+  std::filesystem::remove(path);
+  ASSERT_FALSE(file.ok());
+  EXPECT_NE(file.error().message.find("more than a .doaw file can be"), std::string::npos)
+      << file.error().message;
 }
 
 TEST(DoawTest, WriterRejectsInconsistentTensors) {

@@ -189,11 +189,14 @@ float RangeUse(const NetworkWeights& w, const TokenPair& s) {
 }
 
 TEST(FixedParityTest, ShippedAgentOnFilterLikeClouds) {
+  // The shipped model is what `engine = "fixed"` loads on the robot: a missing file or one
+  // without activation scales is a broken robot, so it fails here (issue 23), never skips.
   const std::string path = std::string(SourceDirectory()) + "/nn/models/doa-agent.doaw";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is not in this checkout";
+  ASSERT_TRUE(std::filesystem::exists(path)) << path << " is missing: the package ships it";
   Result<std::unique_ptr<NetworkWeights>> weights = ReadNetworkFile(path);
   ASSERT_TRUE(weights.ok()) << weights.error().message;
-  if (!IsCalibrated((*weights)->metadata)) GTEST_SKIP() << path << " has no activation scales";
+  ASSERT_TRUE(IsCalibrated((*weights)->metadata))
+      << path << " has no activation scales: the fixed-point engine cannot run it";
   // The clouds normalised as the agent was trained (the file says how).
   const InputNormalization normalization{(*weights)->metadata.normalization_id,
                                          (*weights)->metadata.input_scale_per_m};
