@@ -69,6 +69,7 @@ Result<Inputs> OpenInputs(const DaemonConfig& config, const ReplayOptions& repla
     m10p::SerialPortOptions options;
     options.port_name = lidar.device;
     options.baud = static_cast<int>(lidar.baud);
+    options.wait_for_port = true;
     auto source = m10p::SerialByteSource::Open(options);
     if (!source.ok()) return source.error();
     inputs.lidar = std::move(*source);
@@ -83,6 +84,8 @@ Result<Inputs> OpenInputs(const DaemonConfig& config, const ReplayOptions& repla
     options.interface_name = odometry.interface;
     const can_odom::AgilexV2Protocol protocol;
     options.standard_ids.assign(protocol.used_ids().begin(), protocol.used_ids().end());
+    // Unattended: an adapter missing at start-up is waited for, like one unplugged later.
+    options.wait_for_interface = true;
     auto source = can_odom::SocketCanFrameSource::Open(options);
     if (!source.ok()) return source.error();
     inputs.odometry = std::move(*source);

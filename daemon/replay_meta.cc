@@ -70,8 +70,8 @@ const MetaKey* Find(std::string_view key) {
 
 }  // namespace
 
-Status ApplyReplayMetaText(std::string_view text, const std::string& source,
-                           bool update_thresholds, DaemonConfig& config) {
+Status ApplyReplayMetaText(std::string_view text, const std::string& source, bool update_thresholds,
+                           DaemonConfig& config) {
   // The applied values become a TOML document whose line N is meta.txt's line N (dotted keys),
   // checked by the configuration's own reader: its messages then name the right line.
   std::string toml;

@@ -8,6 +8,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -34,8 +35,11 @@ std::int64_t RealtimeNowNs() {
 
 }  // namespace
 
-SocketCanFrameSource::SocketCanFrameSource(int fd, const SocketCanOptions& options)
-    : fd_(fd), options_(options) {}
+// After a link error the thread waits this long before polling the socket again.
+constexpr std::int64_t kErrorPauseNs = 100'000'000;
+
+SocketCanFrameSource::SocketCanFrameSource(const SocketCanOptions& options)
+    : options_(options), backoff_(options.reopen_initial_backoff) {}
 
 SocketCanFrameSource::~SocketCanFrameSource() {
   if (fd_ >= 0) ::close(fd_);
@@ -44,6 +48,25 @@ SocketCanFrameSource::~SocketCanFrameSource() {
 Result<std::unique_ptr<SocketCanFrameSource>> SocketCanFrameSource::Open(
     const SocketCanOptions& options) {
   const std::string& name = options.interface_name;
+  if (name.empty() || name.size() >= IFNAMSIZ)
+    return Error{"bad CAN interface name `" + name + "`"};
+  for (std::uint32_t id : options.standard_ids) {
+    if (id > kMaxStandardId) return Error{"CAN filter id " + std::to_string(id) + " is not 11-bit"};
+  }
+  std::unique_ptr<SocketCanFrameSource> source(new SocketCanFrameSource(options));
+  if (!source->wakeup_.ok()) return Error{"eventfd: " + Errno()};
+  const Status connected = source->Connect();
+  if (connected.ok()) return source;
+  // No AF_CAN at all is permanent; a missing interface may appear later.
+  if (!options.wait_for_interface || connected.error().message.rfind("no CAN interface", 0) != 0) {
+    return connected.error();
+  }
+  source->next_reopen_ns_ = MonotonicNowNs() + source->backoff_.count() * 1'000'000;
+  return source;
+}
+
+Status SocketCanFrameSource::Connect() {
+  const std::string& name = options_.interface_name;
   const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
   if (fd < 0) {
     return Error{
@@ -51,18 +74,16 @@ Result<std::unique_ptr<SocketCanFrameSource>> SocketCanFrameSource::Open(
         " (this kernel has no CAN support: load the can and can_raw modules, or replay "
         "a candump log instead)"};
   }
-  auto fail = [fd](std::string message) -> Result<std::unique_ptr<SocketCanFrameSource>> {
+  auto fail = [fd](std::string message) -> Status {
     ::close(fd);
     return Error{std::move(message)};
   };
-  if (name.empty() || name.size() >= IFNAMSIZ) return fail("bad CAN interface name `" + name + "`");
   const unsigned index = ::if_nametoindex(name.c_str());
   if (index == 0) return fail("no CAN interface " + name + ": " + Errno());
 
   // Kernel filters: exactly these standard data frames (no extended, no RTR).
   std::vector<can_filter> filters;
-  for (std::uint32_t id : options.standard_ids) {
-    if (id > kMaxStandardId) return fail("CAN filter id " + std::to_string(id) + " is not 11-bit");
+  for (std::uint32_t id : options_.standard_ids) {
     filters.push_back({id, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG});
   }
   if (!filters.empty() &&
@@ -71,7 +92,7 @@ Result<std::unique_ptr<SocketCanFrameSource>> SocketCanFrameSource::Open(
     return fail("cannot set CAN filters on " + name + ": " + Errno());
   }
   const int on = 1;
-  if (options.kernel_timestamps &&
+  if (options_.kernel_timestamps &&
       ::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) != 0) {
     return fail("cannot enable SO_TIMESTAMPNS on " + name + ": " + Errno());
   }
@@ -84,13 +105,50 @@ Result<std::unique_ptr<SocketCanFrameSource>> SocketCanFrameSource::Open(
   if (::bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) {
     return fail("cannot bind CAN socket to " + name + ": " + Errno());
   }
-  std::unique_ptr<SocketCanFrameSource> source(new SocketCanFrameSource(fd, options));
-  if (!source->wakeup_.ok()) return Error{"eventfd: " + Errno()};
-  return source;
+  fd_ = fd;
+  last_drop_count_ = 0;
+  backoff_ = options_.reopen_initial_backoff;
+  return Status::Ok();
+}
+
+Error SocketCanFrameSource::Disconnect(const std::string& why) {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  backoff_ = options_.reopen_initial_backoff;
+  next_reopen_ns_ = MonotonicNowNs() + backoff_.count() * 1'000'000;
+  return Error{"CAN interface " + options_.interface_name + " " + why + "; reopening every " +
+               std::to_string(options_.reopen_initial_backoff.count()) + ".." +
+               std::to_string(options_.reopen_max_backoff.count()) + " ms"};
+}
+
+bool SocketCanFrameSource::PauseUntil(std::int64_t until_ns, std::int64_t deadline_ns) {
+  const std::int64_t wait_ns = std::min(until_ns, deadline_ns) - MonotonicNowNs();
+  if (wait_ns <= 0) return !wakeup_.signalled();
+  const io::WaitOutcome wait = io::WaitForFd(
+      -1, POLLIN, wakeup_, std::chrono::milliseconds((wait_ns + 999'999) / 1'000'000));
+  return wait.result != io::WaitResult::kWoken;
 }
 
 Result<ReadStatus> SocketCanFrameSource::Next(CanFrame& frame, std::chrono::milliseconds timeout) {
   const std::int64_t deadline_ns = MonotonicNowNs() + timeout.count() * 1'000'000;
+  if (wakeup_.signalled()) return ReadStatus::kShutdown;
+  if (fd_ < 0) {
+    // Reconnecting: wait for the next attempt (within this call's timeout), then try once.
+    if (!PauseUntil(next_reopen_ns_, deadline_ns)) return ReadStatus::kShutdown;
+    if (MonotonicNowNs() < next_reopen_ns_) return ReadStatus::kTimeout;
+    if (!Connect().ok()) {
+      backoff_ = std::min(backoff_ * 2, options_.reopen_max_backoff);
+      next_reopen_ns_ = MonotonicNowNs() + backoff_.count() * 1'000'000;
+      return ReadStatus::kTimeout;
+    }
+    ++link_stats_.reopens;
+  }
+  // After a link error: pause instead of polling a socket that may fail again at once.
+  if (quiet_until_ns_ > 0) {
+    if (!PauseUntil(quiet_until_ns_, deadline_ns)) return ReadStatus::kShutdown;
+    if (MonotonicNowNs() < quiet_until_ns_) return ReadStatus::kTimeout;
+    quiet_until_ns_ = 0;
+  }
   while (true) {
     if (wakeup_.signalled()) return ReadStatus::kShutdown;
     const std::int64_t left_ms = (deadline_ns - MonotonicNowNs()) / 1'000'000;
@@ -99,10 +157,21 @@ Result<ReadStatus> SocketCanFrameSource::Next(CanFrame& frame, std::chrono::mill
     if (wait.result == io::WaitResult::kWoken) return ReadStatus::kShutdown;
     if (wait.result == io::WaitResult::kTimeout) return ReadStatus::kTimeout;
     if (wait.result == io::WaitResult::kError) {
+      quiet_until_ns_ = MonotonicNowNs() + kErrorPauseNs;
       return Error{"poll " + options_.interface_name + ": " + std::strerror(wait.error)};
     }
     if (wait.result == io::WaitResult::kHangup) {
-      return Error{"CAN interface " + options_.interface_name + " went down"};
+      // POLLERR: read (and so clear) the socket's pending error, or poll reports it forever.
+      int error = 0;
+      socklen_t length = sizeof error;
+      if (::getsockopt(fd_, SOL_SOCKET, SO_ERROR, &error, &length) != 0) error = errno;
+      ++link_stats_.link_errors;
+      if (error == ENODEV || error == ENXIO || error == EBADF) {
+        return Disconnect(std::string("vanished (") + std::strerror(error) + ")");
+      }
+      quiet_until_ns_ = MonotonicNowNs() + kErrorPauseNs;
+      return Error{"CAN interface " + options_.interface_name + ": " +
+                   (error == ENETDOWN ? std::string("link down") : std::strerror(error))};
     }
 
     can_frame raw{};
@@ -117,6 +186,11 @@ Result<ReadStatus> SocketCanFrameSource::Next(CanFrame& frame, std::chrono::mill
     const std::int64_t mono_ns = MonotonicNowNs();  // right after the read
     if (n < 0) {
       if (errno == EAGAIN || errno == EINTR) continue;
+      ++link_stats_.link_errors;
+      if (errno == ENODEV || errno == ENXIO) {
+        return Disconnect(std::string("vanished (") + Errno() + ")");
+      }
+      quiet_until_ns_ = MonotonicNowNs() + kErrorPauseNs;
       if (errno == ENETDOWN) return Error{"CAN interface " + options_.interface_name + " is down"};
       return Error{"recvmsg " + options_.interface_name + ": " + Errno()};
     }
@@ -151,6 +225,7 @@ Result<ReadStatus> SocketCanFrameSource::Next(CanFrame& frame, std::chrono::mill
 }
 
 Status SocketCanFrameSource::Send(const CanFrame& frame) {
+  if (fd_ < 0) return Error{"cannot send on " + options_.interface_name + ": not connected"};
   can_frame raw{};
   raw.can_id = frame.id | (frame.extended_id ? CAN_EFF_FLAG : 0U);
   raw.can_dlc = frame.dlc > 8 ? std::uint8_t{8} : frame.dlc;

@@ -40,14 +40,18 @@ SerialByteSource::SerialByteSource(const SerialPortOptions& options)
 SerialByteSource::~SerialByteSource() { ClosePort(); }
 
 std::string SerialByteSource::Describe() const {
-  return "serial " + options_.port_name + " @" + std::to_string(options_.baud) + " 8N1";
+  return "serial " + options_.port_name + " @" + std::to_string(options_.baud) + " 8N1" +
+         (port_ == nullptr ? " (not connected: retrying)" : "");
 }
 
 Result<std::unique_ptr<SerialByteSource>> SerialByteSource::Open(const SerialPortOptions& options) {
   std::unique_ptr<SerialByteSource> source(new SerialByteSource(options));
   if (!source->wakeup_.ok()) return Error{"eventfd: " + std::string(std::strerror(errno))};
   Status opened = source->OpenPort();
-  if (!opened.ok()) return opened.error();
+  if (!opened.ok()) {
+    if (!options.wait_for_port) return opened.error();
+    source->next_reopen_ns_ = MonotonicNowNs() + source->backoff_.count() * 1'000'000;
+  }
   return source;
 }
 

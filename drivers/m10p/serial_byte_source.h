@@ -23,6 +23,9 @@ struct SerialPortOptions {
   int baud = 500000;
   std::chrono::milliseconds reopen_initial_backoff{100};
   std::chrono::milliseconds reopen_max_backoff{2000};
+  // A port missing at Open() (the adapter not plugged in yet) is not an error: the source
+  // starts disconnected and keeps trying, as after an unplug.
+  bool wait_for_port = false;
 };
 
 struct SerialPortStats {

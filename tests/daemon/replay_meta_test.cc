@@ -55,17 +55,21 @@ TEST(ReplayMeta, RejectsWhatTheConfigurationRejects) {
             "range [0.05, 10]");
   EXPECT_EQ(only("scenario=x\nodometry_track_width_m=nan\n"),
             "meta.txt:2: odometry_track_width_m=nan is not a finite number");
-  EXPECT_EQ(only("lidar_mount_x_m=inf\n"), "meta.txt:1: lidar_mount_x_m=inf is not a finite number");
+  EXPECT_EQ(only("lidar_mount_x_m=inf\n"),
+            "meta.txt:1: lidar_mount_x_m=inf is not a finite number");
   EXPECT_EQ(only("lidar_mount_x_m=1e400\n"),
             "meta.txt:1: lidar_mount_x_m=1e400 is not a finite number");
   EXPECT_EQ(only("m10p_min_range_m=30\nm10p_max_range_m=20\n"),
             "meta.txt:2: m10p_max_range_m (lidar.max_range_m): must be larger than min_range_m");
   EXPECT_EQ(only("odometry_trackwidth_m=0.5\n"),
             "meta.txt:1: unknown key odometry_trackwidth_m (docs/replay-format.md lists the keys)");
-  EXPECT_EQ(only("m10p_clockwise=yes\n"), "meta.txt:1: m10p_clockwise must be true or false, not \"yes\"");
+  EXPECT_EQ(only("m10p_clockwise=yes\n"),
+            "meta.txt:1: m10p_clockwise must be true or false, not \"yes\"");
   EXPECT_EQ(only("seed=forty-two\n"), "meta.txt:1: seed=forty-two is not an integer");
   EXPECT_EQ(only("just a line\n"), "meta.txt:1: expected key=value");
-  EXPECT_EQ(only("linear_update_m=-1\n").rfind("meta.txt:1: linear_update_m (slam.linear_update_m)", 0), 0U)
+  EXPECT_EQ(
+      only("linear_update_m=-1\n").rfind("meta.txt:1: linear_update_m (slam.linear_update_m)", 0),
+      0U)
       << only("linear_update_m=-1\n");
 }
 

@@ -190,5 +190,97 @@ TEST(SocketCanFrameSourceTest, KernelFiltersStampsTimeoutAndShutdown) {
   EXPECT_EQ(*status, ReadStatus::kShutdown);
 }
 
+// Runs an `ip` command (busybox or iproute2); false when it failed.
+bool Ip(const std::string& arguments) {
+  return std::system(("ip " + arguments + " >/dev/null 2>&1").c_str()) == 0;
+}
+
+// Calls Next() for `duration`, counting calls and errors; true once a frame arrived.
+struct Drain {
+  int calls = 0;
+  int errors = 0;
+  int frames = 0;
+};
+Drain DrainFor(SocketCanFrameSource& source, std::chrono::milliseconds duration,
+               bool stop_at_frame) {
+  Drain d;
+  const auto end = std::chrono::steady_clock::now() + duration;
+  CanFrame frame;
+  while (std::chrono::steady_clock::now() < end) {
+    ++d.calls;
+    auto next = source.Next(frame, 50ms);
+    if (!next.ok()) {
+      ++d.errors;
+    } else if (*next == ReadStatus::kFrame) {
+      ++d.frames;
+      if (stop_at_frame) break;
+    }
+  }
+  return d;
+}
+
+// Sends until the kernel takes the frame (a socket that saw its link go down reports that once).
+bool SendSoon(SocketCanFrameSource& sender, const CanFrame& frame) {
+  for (int i = 0; i < 5; ++i) {
+    if (sender.Send(frame).ok()) return true;
+    std::this_thread::sleep_for(20ms);
+  }
+  return false;
+}
+
+// Issue 23 item 3: with the link down, poll() reported POLLERR at once on every call and the
+// odometry thread (SCHED_FIFO on the robot) spun at 100 % while its heartbeat kept moving. Now
+// the error is read, reported once and followed by a pause; a vanished interface (USB-CAN
+// unplugged: `ip link del`) is reopened by name when it comes back. Needs root and `ip`: runs on
+// the emulated board, where it takes vcan0 down and re-creates it.
+TEST(SocketCanFrameSourceTest, LinkDownAndUpAndAVanishedInterfaceNeitherSpinNorStick) {
+  SocketCanOptions options;
+  options.interface_name = TestInterface();
+  options.wait_for_interface = true;
+  std::string reason;
+  auto receiver = OpenOrSkip(options, &reason);
+  if (!receiver)
+    GTEST_SKIP() << "SocketCAN test needs AF_CAN and " << options.interface_name << ": " << reason;
+  if (::geteuid() != 0 || !Ip("link show " + options.interface_name)) {
+    GTEST_SKIP() << "needs root and the ip tool to take " << options.interface_name << " down";
+  }
+  SocketCanOptions sender_options;
+  sender_options.interface_name = options.interface_name;
+  auto sender = OpenOrSkip(sender_options, &reason);
+  ASSERT_NE(sender, nullptr) << reason;
+  const CanFrame frame = agilex::EncodeWheelOdometers({1, 2}, 0);
+  ASSERT_TRUE(sender->Send(frame).ok());
+  EXPECT_EQ(DrainFor(*receiver, 1s, true).frames, 1);
+
+  // Down for a second: a few errors and timeouts, not thousands of immediate returns.
+  ASSERT_TRUE(Ip("link set " + options.interface_name + " down"));
+  const Drain down = DrainFor(*receiver, 1s, false);
+  ASSERT_TRUE(Ip("link set " + options.interface_name + " up"));
+  std::printf("link down 1 s: %d calls, %d errors\n", down.calls, down.errors);
+  EXPECT_LE(down.calls, 40) << "Next() must wait, not return at once";
+  EXPECT_GE(down.errors, 1) << "the link going down is reported";
+  EXPECT_LE(down.errors, 12);
+  ASSERT_TRUE(SendSoon(*sender, frame));
+  EXPECT_EQ(DrainFor(*receiver, 2s, true).frames, 1) << "frames again once the link is up";
+
+  // Unplugged and replugged: the interface is deleted and created again (a new ifindex).
+  ASSERT_TRUE(Ip("link del " + options.interface_name));
+  const Drain gone = DrainFor(*receiver, 1s, false);
+  ASSERT_TRUE(Ip("link add dev " + options.interface_name + " type vcan"));
+  ASSERT_TRUE(Ip("link set " + options.interface_name + " up"));
+  std::printf("interface gone 1 s: %d calls, %d errors\n", gone.calls, gone.errors);
+  EXPECT_LE(gone.calls, 40);
+  EXPECT_FALSE(receiver->connected()) << "a vanished interface closes the socket";
+  auto new_sender = OpenOrSkip(sender_options, &reason);
+  ASSERT_NE(new_sender, nullptr) << reason;
+  bool received = false;
+  for (int i = 0; i < 40 && !received; ++i) {  // the receiver retries every 0.1..2 s
+    ASSERT_TRUE(new_sender->Send(frame).ok());
+    received = DrainFor(*receiver, 150ms, true).frames == 1;
+  }
+  EXPECT_TRUE(received) << "the replugged interface is reopened";
+  EXPECT_EQ(receiver->link_stats().reopens, 1U);
+}
+
 }  // namespace
 }  // namespace doa::can_odom
