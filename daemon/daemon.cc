@@ -434,15 +434,16 @@ std::string Daemon::StatusReply() {
   const std::int64_t now_ns = MonotonicNowNs();
   const ControlStats& control = server_->stats();
   return fmt::format(
-      "{} pose_quality={} run={} resumed_from={} maps_saved={} map_generation={} "
+      "{} pose_quality={} doa={} run={} resumed_from={} maps_saved={} map_generation={} "
       "save_failures={} saves_skipped={} save_map_refused={} clients={} stream_lines_dropped={} "
       "clients_closed_slow={} clients_closed_idle={} clients_closed_long_line={} "
       "clients_refused={} commands={} status_lines_dropped={} uptime_s={:.1f}",
       tracker_->StatusLine(health_, now_ns, OverallState()), PoseQualityName(Quality()),
-      runs_->RunName(runs_->run_id()), resumed_from_, maps_saved_, map_generation_, save_failures_,
-      saves_skipped_, save_map_refused_, server_->client_count(), control.stream_lines_dropped,
-      control.closed_slow, control.closed_idle, control.closed_long_line, control.refused,
-      control.commands, disk_->lines_dropped(), NsToSeconds(now_ns - start_ns_));
+      source_->Name(), runs_->RunName(runs_->run_id()), resumed_from_, maps_saved_, map_generation_,
+      save_failures_, saves_skipped_, save_map_refused_, server_->client_count(),
+      control.stream_lines_dropped, control.closed_slow, control.closed_idle,
+      control.closed_long_line, control.refused, control.commands, disk_->lines_dropped(),
+      NsToSeconds(now_ns - start_ns_));
 }
 
 std::optional<std::string> Daemon::SaveMap(ControlServer::ClientId client,

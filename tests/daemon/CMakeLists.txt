@@ -36,3 +36,5 @@ if(TARGET doa-slamd AND NOT CMAKE_CROSSCOMPILING)
             ${PROJECT_SOURCE_DIR}/systemd/doa-slamd.service $<TARGET_FILE:doa-slamd>)
   set_tests_properties(daemon_unit_security_test PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+doa_test(NAME daemon_fault_matrix_test SOURCES daemon_fault_matrix_test.cc
+  DEPS doa::daemon_test_support fmt::fmt)

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <mutex>
 #include <thread>
 
 #include "daemon/control_client.h"
@@ -54,9 +55,29 @@ class ServerThread {
       if (const auto client = handler.pending_client.exchange(0); client != 0) {
         server_->Reply(client, "ok saved=" + handler.pending_path);
       }
-      if (broadcast.load()) server_->Broadcast("pose kind=odometry seq=2");
+      for (int i = 0; i < 200 && broadcast.load(); ++i) {
+        server_->Broadcast("pose kind=odometry seq=2");
+      }
+      const std::lock_guard<std::mutex> lock(mutex_);
+      stats_ = server_->stats();
+      buffered_max_ = std::max(buffered_max_, server_->buffered_bytes());
     }
   }
+
+ public:
+  ControlStats stats() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return stats_;
+  }
+  std::size_t buffered_max() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return buffered_max_;
+  }
+
+ private:
+  std::mutex mutex_;
+  ControlStats stats_;
+  std::size_t buffered_max_ = 0;
   std::unique_ptr<ControlServer> server_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
@@ -197,6 +218,31 @@ TEST(ControlSocket, AClientThatNeverReadsIsDisconnected) {
   Result<ControlClient> other = ControlClient::Connect(path);
   ASSERT_TRUE(other.ok());
   EXPECT_TRUE(other->Request("pose", kTimeoutMs).ok());
+}
+
+// A subscriber that never reads loses stream lines (counted); the server never holds more than
+// its bound for it.
+TEST(ControlSocket, AStalledSubscriberLosesStreamLinesNotTheServersMemory) {
+  testing::TempDir dir;
+  const std::string path = dir.File("s.sock");
+  ControlLimits limits;
+  limits.max_output_bytes = 8192;
+  auto server = ControlServer::Listen(path, 0600, limits);
+  ASSERT_TRUE(server.ok());
+  ServerThread thread(std::move(*server));
+  const int fd = ConnectRaw(path);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::send(fd, "subscribe\n", 10, MSG_NOSIGNAL), 10);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  thread.broadcast.store(true);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  thread.broadcast.store(false);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const ControlStats stats = thread.stats();
+  EXPECT_GT(stats.stream_lines_dropped, 1000U);
+  EXPECT_LE(thread.buffered_max(), limits.max_output_bytes);
+  EXPECT_EQ(stats.closed_slow, 0U) << "a slow subscriber loses lines, it is not disconnected";
+  ::close(fd);
 }
 
 // A command line longer than the limit is refused even when the buffer also holds a newline

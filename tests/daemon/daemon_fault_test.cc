@@ -51,9 +51,16 @@ Slamctl RunSlamctl(const std::string& arguments) {
   return run;
 }
 
-RunOptions RealTimeReplay(const std::string& folder, const std::string& out) {
+// Every fault runs twice: GMapping (`[doa] source = "off"`) and with the shipped DOA agent
+// (`"network"`, nn/models/doa-agent.doaw): the network path must survive the same faults.
+class DaemonFaults : public ::testing::TestWithParam<bool> {
+ protected:
+  static DaemonConfig Config() { return GetParam() ? DoaOnTestConfig() : SmallTestConfig(); }
+};
+
+RunOptions RealTimeReplay(const std::string& folder, const std::string& out, bool doa_on) {
   RunOptions run;
-  run.config = SmallTestConfig();
+  run.config = doa_on ? DoaOnTestConfig() : SmallTestConfig();
   run.config_from_file = true;
   run.config.output.status_log = true;
   run.replay.folder = folder;
@@ -62,7 +69,7 @@ RunOptions RealTimeReplay(const std::string& folder, const std::string& out) {
   return run;
 }
 
-TEST(DaemonFaults, GarbageAndSilenceOnTheLidarLine) {
+TEST_P(DaemonFaults, GarbageAndSilenceOnTheLidarLine) {
   TempDir dir;
   TinyReplayOptions options;
   options.duration_s = 4.8;
@@ -79,7 +86,7 @@ TEST(DaemonFaults, GarbageAndSilenceOnTheLidarLine) {
   // before the lidar, and its first frames must be delivered at their own times too.
   const std::int64_t origin_ns = replay->first_can_stamp_ns;
   RunOptions run;
-  run.config = SmallTestConfig();
+  run.config = Config();
   run.config_from_file = true;
   run.config.lidar.source = "fd";
   run.config.lidar.device = pty->slave_path;
@@ -147,6 +154,7 @@ TEST(DaemonFaults, GarbageAndSilenceOnTheLidarLine) {
   ASSERT_EQ(WaitForExit(pid, kRunTimeout), std::optional<int>(0));
 
   // During the silence: flagged, and the pose is dead reckoning from the last scan pose.
+  EXPECT_EQ(during["doa"], GetParam() ? "network" : "off");
   EXPECT_EQ(during["lidar"], "silent");
   EXPECT_EQ(during["odometry"], "ok");
   EXPECT_EQ(during["state"], "degraded");
@@ -167,14 +175,14 @@ TEST(DaemonFaults, GarbageAndSilenceOnTheLidarLine) {
   EXPECT_TRUE(LoadMap(dir.File("out/latest/map.yaml")).ok());
 }
 
-TEST(DaemonFaults, StalledAndResumedCanStream) {
+TEST_P(DaemonFaults, StalledAndResumedCanStream) {
   TempDir dir;
   TinyReplayOptions options;
   options.duration_s = 4.0;
   options.can_gap_start_s = 1.0;
   options.can_gap_end_s = 2.2;
   ASSERT_TRUE(WriteTinyReplay(dir.File("replay"), options).ok());
-  const pid_t pid = ForkDaemon(RealTimeReplay(dir.File("replay"), dir.File("out")));
+  const pid_t pid = ForkDaemon(RealTimeReplay(dir.File("replay"), dir.File("out"), GetParam()));
   const std::string socket = dir.File("out/doa-slamd.sock");
   ASSERT_TRUE(WaitForSocket(socket, std::chrono::seconds(10)));
   const std::int64_t started_ns = MonotonicNowNs();  // the replay starts within ~50 ms of this
@@ -221,12 +229,12 @@ TEST(DaemonFaults, StalledAndResumedCanStream) {
   EXPECT_EQ(trajectory.size(), processed);
 }
 
-TEST(DaemonFaults, SigtermMidRunSavesAndExitsZero) {
+TEST_P(DaemonFaults, SigtermMidRunSavesAndExitsZero) {
   TempDir dir;
   TinyReplayOptions options;
   options.duration_s = 4.0;
   ASSERT_TRUE(WriteTinyReplay(dir.File("replay"), options).ok());
-  const pid_t pid = ForkDaemon(RealTimeReplay(dir.File("replay"), dir.File("out")));
+  const pid_t pid = ForkDaemon(RealTimeReplay(dir.File("replay"), dir.File("out"), GetParam()));
   const std::string socket = dir.File("out/doa-slamd.sock");
   ASSERT_TRUE(WaitForSocket(socket, std::chrono::seconds(10)));
   SleepUntil(MonotonicNowNs() + 1'000'000'000);
@@ -270,7 +278,7 @@ TEST(DaemonFaults, SigtermMidRunSavesAndExitsZero) {
 
 // Kills the daemon while a map save is between creating its temporary file and renaming it:
 // the map committed before must still load, the restart clears the debris and resumes from it.
-TEST(DaemonFaults, SigkillMidSaveKeepsThePreviousMapAndTheRestartResumes) {
+TEST_P(DaemonFaults, SigkillMidSaveKeepsThePreviousMapAndTheRestartResumes) {
   TempDir dir;
   TinyReplayOptions options;
   options.duration_s = 6.0;
@@ -281,7 +289,7 @@ TEST(DaemonFaults, SigkillMidSaveKeepsThePreviousMapAndTheRestartResumes) {
   // The run folder does not exist yet: watch its parent, then the folder once it appears.
   ASSERT_GE(::inotify_add_watch(watch, dir.File("out/runs").c_str(), IN_CREATE), 0);
 
-  RunOptions run = RealTimeReplay(dir.File("replay"), dir.File("out"));
+  RunOptions run = RealTimeReplay(dir.File("replay"), dir.File("out"), GetParam());
   run.config.output.map_save_period_s = 0.05;
   const pid_t pid = ForkDaemon(run, {watch});
   bool committed = false;
@@ -319,7 +327,7 @@ TEST(DaemonFaults, SigkillMidSaveKeepsThePreviousMapAndTheRestartResumes) {
   const std::string map_before = ReadText(dir.File("out/runs/000001/map.yaml"));
 
   // The restart: a new run folder, resumed from the killed one, whose files stay untouched.
-  const pid_t again = ForkDaemon(RealTimeReplay(dir.File("replay"), dir.File("out")));
+  const pid_t again = ForkDaemon(RealTimeReplay(dir.File("replay"), dir.File("out"), GetParam()));
   ASSERT_TRUE(WaitForSocket(dir.File("out/doa-slamd.sock"), std::chrono::seconds(10)));
   const auto status = QueryStatus(dir.File("out/doa-slamd.sock"));
   ASSERT_EQ(::kill(again, SIGTERM), 0);
@@ -334,6 +342,11 @@ TEST(DaemonFaults, SigkillMidSaveKeepsThePreviousMapAndTheRestartResumes) {
   EXPECT_TRUE(std::filesystem::exists(dir.File("out/runs/000002/clean-stop")));
   EXPECT_TRUE(LoadMap(dir.File("out/latest/map.yaml")).ok());
 }
+
+INSTANTIATE_TEST_SUITE_P(Doa, DaemonFaults, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& param) {
+                           return param.param ? "NetworkOn" : "Off";
+                         });
 
 }  // namespace
 }  // namespace doa::daemon::testing

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "common/monotonic_clock.h"
+#include "common/source_paths.h"
 #include "daemon/control_client.h"
 #include "daemon/control_protocol.h"
 
@@ -27,6 +28,14 @@ DaemonConfig SmallTestConfig() {
       "test-config");
   EXPECT_TRUE(config.ok()) << config.error().message;
   return config.ok() ? *config : DaemonConfig{};
+}
+
+DaemonConfig DoaOnTestConfig() {
+  DaemonConfig config = SmallTestConfig();
+  config.filter.particles = 30;
+  config.doa.source = "network";
+  config.doa.weights = std::string(doa::SourceDirectory()) + "/nn/models/doa-agent.doaw";
+  return config;
 }
 
 pid_t ForkDaemon(const RunOptions& options, std::initializer_list<int> close_in_child) {

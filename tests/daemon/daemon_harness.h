@@ -20,6 +20,9 @@ namespace doa::daemon::testing {
 
 // A small, fast filter for tests: few particles, decimated beams, updates every 0.2 m / 0.2 rad.
 DaemonConfig SmallTestConfig();
+// The same with DOA on: 30 particles (the network's input) and the shipped agent
+// (`[doa] source = "network"`, nn/models/doa-agent.doaw of this checkout).
+DaemonConfig DoaOnTestConfig();
 
 // `close_in_child`: descriptors of the test the daemon must not keep open (a pty master).
 pid_t ForkDaemon(const RunOptions& options, std::initializer_list<int> close_in_child = {});

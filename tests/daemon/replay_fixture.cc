@@ -1,5 +1,6 @@
 #include "replay_fixture.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -133,6 +134,18 @@ Result<TinyReplay> WriteTinyReplay(const std::string& dir, const TinyReplayOptio
     can_odom::agilex::WheelOdometers odometers;
     odometers.left_mm = static_cast<std::int32_t>(std::lround(left_m * 1000.0));
     odometers.right_mm = static_cast<std::int32_t>(std::lround(right_m * 1000.0));
+    if (o.odometer_reset_at_s > 0 && t >= o.odometer_reset_at_s) {
+      // The base controller restarted: its counters start again from zero.
+      const double at = o.odometer_reset_at_s + 0.1;
+      odometers.left_mm -= static_cast<std::int32_t>(std::lround(
+          (o.linear_velocity_mps - o.angular_velocity_radps * half_track) * at * 1000.0));
+      odometers.right_mm -= static_cast<std::int32_t>(std::lround(
+          (o.linear_velocity_mps + o.angular_velocity_radps * half_track) * at * 1000.0));
+    }
+    if (o.odometer_glitch_at_s > 0 && std::abs(t - o.odometer_glitch_at_s) < 0.0101) {
+      odometers.left_mm += 100'000;  // one corrupt frame: 100 m in 20 ms
+      odometers.right_mm -= 100'000;
+    }
     frames.push_back(can_odom::agilex::EncodeWheelOdometers(odometers, stamp));
     can_odom::agilex::MotionState motion;
     motion.linear_velocity_mmps =
@@ -140,6 +153,20 @@ Result<TinyReplay> WriteTinyReplay(const std::string& dir, const TinyReplayOptio
     motion.angular_velocity_mradps =
         static_cast<std::int16_t>(std::lround(o.angular_velocity_radps * 1000.0));
     frames.push_back(can_odom::agilex::EncodeMotionState(motion, stamp + 1'000'000));
+  }
+  if (o.can_burst_frames > 0) {
+    // Other traffic at the bus's full rate (a 0x221 frame every 250 us: ~4000 frames/s, what
+    // 500 kbit/s carries), between the robot's own frames.
+    const auto burst_ns = kTinyReplayStartNs + static_cast<std::int64_t>(o.can_burst_at_s * 1e9);
+    for (std::int64_t k = 0; k < o.can_burst_frames; ++k) {
+      can_odom::agilex::MotionState motion;
+      motion.linear_velocity_mmps = static_cast<std::int16_t>(k % 1000);
+      frames.push_back(can_odom::agilex::EncodeMotionState(motion, burst_ns + k * 250'000 + 3));
+    }
+    std::stable_sort(frames.begin(), frames.end(),
+                     [](const can_odom::CanFrame& a, const can_odom::CanFrame& b) {
+                       return a.stamp_ns < b.stamp_ns;
+                     });
   }
   summary.can_frames = frames.size();
   if (frames.empty()) return Error{"tiny replay: the options give no CAN frame"};

@@ -22,6 +22,13 @@ struct TinyReplayOptions {
   // CAN silence: no frames with stamps in [gap_start_s, gap_end_s) after the start (0 = none).
   double can_gap_start_s = 0.0;
   double can_gap_end_s = 0.0;
+  // Odometer faults: one corrupt 0x311 frame (±100 m) at this time; the counters restarting
+  // from zero (a base controller reboot) at this time (0 = none).
+  double odometer_glitch_at_s = 0.0;
+  double odometer_reset_at_s = 0.0;
+  // Extra 0x221 frames at bus speed (one per 250 us) from can_burst_at_s on.
+  std::int64_t can_burst_frames = 0;
+  double can_burst_at_s = 0.0;
 };
 
 inline constexpr std::int64_t kTinyReplayStartNs = 1'700'000'000'000'000'000;
