@@ -5,12 +5,13 @@ SHELL := /bin/bash
 JOBS ?= $(shell nproc)
 WERROR := $(if $(filter true 1 yes,$(CI)),ON,OFF)
 STAGE := ./toolchain/stage
-FUZZ_SECONDS ?= 20
+FUZZ_SECONDS ?= 12
 # ccache: rewrite absolute paths under the checkout so a fresh clone elsewhere reuses the cache.
 export CCACHE_BASEDIR := $(CURDIR)
 export CCACHE_NOHASHDIR := true
 
 .PHONY: help deps demo test test-native test-aarch64 test-fuzz test-board board-budgets test-asan test-tsan \
+        fuzz-long soak-long \
         test-sanitizers build cross bench fuzz format format-check tidy package train clean
 
 help:
@@ -21,6 +22,8 @@ help:
 	@echo "make board-budgets instruction counts per call on the emulated Cortex-A72 (qemu -icount)"
 	@echo "make test-asan     tests under AddressSanitizer + UBSan;  make test-tsan: under ThreadSanitizer"
 	@echo "make fuzz          run every fuzzer longer (FUZZ_SECONDS=$(FUZZ_SECONDS) each by default x10)"
+	@echo "make fuzz-long     every fuzzer to 10 M executions or 1 h"
+	@echo "make soak-long     30 min of driving through doa-slamd under ASan, then TSan (RSS, p99)"
 	@echo "make format        clang-format the tree;  make format-check: fail on unformatted files"
 	@echo "make tidy          clang-tidy over the native build"
 	@echo "make package       .deb for arm64 (cross) and amd64 under build/packages"
@@ -77,6 +80,20 @@ test-fuzz: build-fuzz
 
 fuzz: build-fuzz
 	@./toolchain/run-fuzzers build/fuzz $$(( $(FUZZ_SECONDS) * 10 ))
+
+# Every target until 10 M executions or 1 h, whichever comes first (daemon/README.md quotes the
+# counts reached).
+fuzz-long: build-fuzz
+	@./toolchain/run-fuzzers build/fuzz 3600 10000000
+
+# The daemon's soak (tests/soak/soak.py): 30 min of simulated driving through doa-slamd with DOA
+# on, under ASan+UBSan, then under TSan; RSS slope, p99 update latency per 5-min window, drops.
+soak-long: deps
+	@$(MAKE) --no-print-directory configure-asan configure-tsan
+	@cmake --build --preset asan -j $(JOBS) --target doa-slamd doa-sim
+	@cmake --build --preset tsan -j $(JOBS) --target doa-slamd
+	@python3 tests/soak/soak.py --build build/asan --minutes 30 --work build/soak-asan
+	@python3 tests/soak/soak.py --build build/tsan --sim-build build/asan --minutes 30 --work build/soak-tsan
 
 # One retry: the emulated board's real time depends on the host's load (late CAN frames shift the
 # odometry under every scan: tests/board/README.md "Measured"). The failure that made session 12

@@ -72,6 +72,9 @@ class Board:
         self.tcg_threads = tcg_threads
         self.host_nice_applied = 0
         self.console_log_path = os.path.join(workdir, console_log)
+        # The QEMU monitor (HMP) on a Unix socket: device_del / device_add unplug and replug the
+        # emulated USB lidar adapter (tests/board/README.md "Fault matrix").
+        self.monitor_path = os.path.join(workdir, "monitor.sock")
         self.proc = None
         self.serial = None
         self.board_lines = []
@@ -94,7 +97,8 @@ class Board:
 
         cmd = ["qemu-system-aarch64", "-M", "virt", "-cpu", "cortex-a72", "-smp", str(self.smp),
                "-accel", f"tcg,thread={'single' if self.icount_shift is not None else self.tcg_threads}",
-               "-m", str(self.memory_mb), "-nic", "none", "-display", "none", "-monitor", "none",
+               "-m", str(self.memory_mb), "-nic", "none", "-display", "none",
+               "-monitor", f"unix:{self.monitor_path},server=on,wait=off",
                "-serial", "stdio", "-no-reboot", "-kernel", self.image["KERNEL"], "-initrd", initrd,
                "-append", "console=ttyAMA0 rdinit=/init quiet loglevel=1 panic=-1",
                "-drive", f"file={results},if=none,format=raw,id=results",
@@ -110,7 +114,7 @@ class Board:
             self._listener.bind(sock_path)
             self._listener.listen(1)
             cmd += ["-device", "qemu-xhci", "-chardev", f"socket,id=lidar,path={sock_path}",
-                    "-device", "usb-serial,chardev=lidar"]
+                    "-device", "usb-serial,chardev=lidar,id=lidar0"]
         self.boot_started = time.monotonic()
         # The board is a real-time system: with MTTCG, cross-vCPU work (broadcast TLB flushes)
         # waits until every vCPU thread has run, so on a busy host one starved vCPU thread stalls
@@ -234,6 +238,24 @@ class Board:
             tar.extractall(dest, filter="data") if hasattr(tarfile, "data_filter") \
                 else tar.extractall(dest)
         return dest
+
+    def monitor(self, command, timeout_s=10.0):
+        """One HMP command on the QEMU monitor; returns its output (the text before the prompt)."""
+        with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as mon:
+            mon.settimeout(timeout_s)
+            mon.connect(self.monitor_path)
+            out = b""
+            while not out.rstrip().endswith(b"(qemu)"):  # the banner and first prompt
+                out += mon.recv(4096)
+            mon.sendall(command.encode() + b"\n")
+            out = b""
+            while not out.rstrip().endswith(b"(qemu)"):
+                chunk = mon.recv(4096)
+                if not chunk:
+                    break
+                out += chunk
+        text = out.decode(errors="replace").replace("\r", "")
+        return "\n".join(l for l in text.splitlines()[1:] if not l.startswith("(qemu)")).strip()
 
     # --- serial feed ----------------------------------------------------------------------------
     def feed(self, schedule, start_monotonic, stop=None):

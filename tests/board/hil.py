@@ -245,15 +245,27 @@ class Run:
         params = {}
         bins = []
         files = []
-        if "gtest" in steps or "hil" in steps:
-            full = os.path.join(self.work, "replay-full")
-            self.replay = os.path.join(self.work, "replay")
-            log(f"simulating scenario {self.args.scenario} (seed {self.args.seed}), replaying its "
-                f"first {self.args.duration_s:.0f} s")
-            run([self.native("doa-sim"), "run", "--scenario", self.args.scenario, "--out", full,
-                 "--seed", str(self.args.seed), "--quiet"], self.deadline, "doa-sim run")
-            self.meta = truncate_replay(full, self.replay, self.args.duration_s)
-            shutil.rmtree(full)
+        # The daemon runs: the office (as before) and the featureless corridor, each through
+        # doa-slamd with DOA on; names are shell-safe (the guest script reads them).
+        self.runs = []
+        if "gtest" in steps or "hil" in steps or "faults" in steps:
+            for name, scenario, duration in (("office", self.args.scenario, self.args.duration_s),
+                                             ("corridor", self.args.corridor_scenario,
+                                              self.args.corridor_duration_s)):
+                if name == "corridor" and (duration <= 0 or "hil" not in steps):
+                    continue
+                full = os.path.join(self.work, f"replay-{name}-full")
+                replay = os.path.join(self.work, f"replay-{name}")
+                log(f"simulating scenario {scenario} (seed {self.args.seed}), replaying its "
+                    f"first {duration:.0f} s")
+                run([self.native("doa-sim"), "run", "--scenario", scenario, "--out", full,
+                     "--seed", str(self.args.seed), "--quiet"], self.deadline, "doa-sim run")
+                meta = truncate_replay(full, replay, duration)
+                shutil.rmtree(full)
+                self.runs.append({"name": name, "scenario": scenario, "replay": replay,
+                                  "meta": meta})
+            self.replay = self.runs[0]["replay"]
+            self.meta = self.runs[0]["meta"]
         if "probe" in steps:
             bins += [self.cross("doa-board-can-probe"), self.cross("doa-board-serial-probe")]
             params["PROBE_SERIAL_BYTES"] = str(self.args.probe_bytes)
@@ -263,7 +275,7 @@ class Run:
             params["GTESTS"] = " ".join(f"{n}={f}" for n, f in specs)
             params["SERIAL_GTESTS"] = " ".join(
                 n for n, _ in specs if re.search(self.args.serial_gtest_pattern, n))
-        if "hil" in steps:
+        if "hil" in steps or "faults" in steps:
             self.prepare_hil(params, bins, files)
         params_path = os.path.join(self.work, "params")
         with open(params_path, "w", encoding="utf-8") as handle:
@@ -278,15 +290,16 @@ class Run:
             cmd += ["--file", f]
         run(cmd, self.deadline, "make-payload")
 
-    def prepare_hil(self, params, bins, files):
-        replay = self.replay
-        meta = self.meta
+    def board_config_for(self, meta, extra):
+        """The shipped config with the board's overrides: device names, the simulated robot's
+        calibration (meta.txt), queue depths, DOA on; `extra` adds run-specific keys."""
         shipped_path = os.path.join(REPO, "config", "doa-slamd.toml")
         with open(shipped_path, encoding="utf-8") as handle:
             shipped = handle.read()
         # The robot's config; only the device names (the adapter as the kernel names it, vcan0
         # for can0), the sensor calibration of the simulated robot (meta.txt) and the queue
-        # depths change.
+        # depths change. [slam] and [doa] come from the shipped file as they are, except that
+        # DOA is on: `[doa] source = "network"` when the shipped file has it off.
         overrides = {("lidar", "source"): '"serial"', ("lidar", "device"): '"/dev/ttyUSB0"',
                      ("odometry", "source"): '"socketcan"', ("odometry", "interface"): '"vcan0"',
                      # Buffering only: an update takes seconds on the emulated CPU (about 1 G
@@ -295,6 +308,8 @@ class Run:
                      ("queues", "scan_capacity"): str(self.args.scan_queue),
                      ("queues", "odometry_capacity"): "16384",
                      ("sync", "odometry_ring"): "16384"}
+        if self.args.doa_on and config_value(shipped, "doa", "source", "off") == "off":
+            overrides[("doa", "source")] = '"network"'
         calibration = {("lidar", "clockwise"): "m10p_clockwise",
                        ("lidar", "angle_offset_deg"): "m10p_angle_offset_deg",
                        ("lidar", "min_range_m"): "m10p_min_range_m",
@@ -306,38 +321,72 @@ class Run:
         for key, meta_key in calibration.items():
             if meta_key in meta:
                 overrides[key] = meta[meta_key]
-        config = board_config(shipped, overrides)
-        config_path = os.path.join(self.work, "doa-slamd.toml")
-        with open(config_path, "w", encoding="utf-8") as handle:
-            handle.write(config)
-        self.config_path = config_path
-        self.doa_mode = config_value(config, "doa", "source", "off")
-        params["HIL"] = "1"
-        params["DAEMON_CONFIG"] = "/etc/doa-slamd/doa-slamd.toml"
-        params["DAEMON_STATE_DIR"] = config_value(config, "output", "state_dir", "/var/lib/doa-slamd")
-        params["DAEMON_SOCKET"] = config_value(config, "output", "socket_path",
-                                               "/run/doa-slamd/doa-slamd.sock")
-        params["DAEMON_DRAIN_MAX_S"] = str(int(self.args.drain_max_s))
-        bins += [self.cross("doa-slamd"), self.cross("doa-slamctl"), self.cross("doa-board-can-player")]
-        files += [f"{config_path}={params['DAEMON_CONFIG']}",
-                  f"{os.path.join(replay, 'odom.candump')}=/opt/doa/replay/odom.candump"]
-        offline_cmd = [self.native("doa-offline"), "--log", replay, "--config", config_path,
-                       "--doa", self.doa_mode,
-                       "--seed", config_value(config, "daemon", "seed", "42")]
-        if self.doa_mode == "hessian":
-            offline_cmd += ["--hessian-threshold", config_value(config, "doa", "hessian_threshold", "0.7")]
-        if self.doa_mode == "network":
-            weights = config_value(config, "doa", "weights", "")
-            local = os.path.join(REPO, "nn", "models", os.path.basename(weights))
-            if not os.path.isfile(local):
-                raise Failure(f"config uses [doa] source = \"network\" but {local} does not exist")
-            files.append(f"{local}={weights}")
-            offline_cmd += ["--weights", local]
+        overrides.update(extra)
+        return board_config(shipped, overrides)
 
-        log(f"native reference: doa-offline on the same replay (doa={self.doa_mode})")
-        offline_out = os.path.join(self.work, "offline")
-        run(offline_cmd + ["--out", offline_out], self.deadline, "doa-offline")
-        self.offline_traj = os.path.join(offline_out, "trajectory.tum")
+    def prepare_hil(self, params, bins, files):
+        bins += [self.cross("doa-slamd"), self.cross("doa-slamctl"), self.cross("doa-board-can-player")]
+        params["DAEMON_DRAIN_MAX_S"] = str(int(self.args.drain_max_s))
+        hil_runs = []
+        runs = list(self.runs) if "hil" in self.args.steps else []
+        if "faults" in self.args.steps:
+            # The fault run: the office replay again, its own state directory on a small tmpfs
+            # (a disk that really fills), saves every 2 s.
+            runs.append(dict(self.runs[0], name="faults"))
+        weights_done = set()
+        for r in runs:
+            name = r["name"]
+            state_dir = f"/var/lib/doa-slamd-{name}"
+            socket_path = f"/run/doa-slamd/{name}.sock"
+            extra = {("output", "state_dir"): f'"{state_dir}"',
+                     ("output", "socket_path"): f'"{socket_path}"'}
+            if name == "faults":
+                extra[("output", "map_save_period_s")] = "2.0"
+            config = self.board_config_for(r["meta"], extra)
+            config_path = os.path.join(self.work, f"doa-slamd-{name}.toml")
+            with open(config_path, "w", encoding="utf-8") as handle:
+                handle.write(config)
+            r["config_path"] = config_path
+            r["doa_mode"] = config_value(config, "doa", "source", "off")
+            guest_config = f"/etc/doa-slamd/{name}.toml"
+            params[f"DAEMON_CONFIG_{name}"] = guest_config
+            params[f"DAEMON_STATE_DIR_{name}"] = state_dir
+            params[f"DAEMON_SOCKET_{name}"] = socket_path
+            params[f"DAEMON_CANDUMP_{name}"] = f"/opt/doa/replay-{r['name'] if name != 'faults' else 'office'}/odom.candump"
+            files.append(f"{config_path}={guest_config}")
+            if name != "faults":
+                files.append(f"{os.path.join(r['replay'], 'odom.candump')}="
+                             f"/opt/doa/replay-{name}/odom.candump")
+            hil_runs.append(name)
+            if r["doa_mode"] == "network":
+                weights = config_value(config, "doa", "weights", "")
+                local = os.path.join(REPO, "nn", "models", os.path.basename(weights))
+                if not os.path.isfile(local):
+                    raise Failure(f"config uses [doa] source = \"network\" but {local} does not exist")
+                if weights not in weights_done:
+                    files.append(f"{local}={weights}")
+                    weights_done.add(weights)
+                r["weights_local"] = local
+            if name == "faults":
+                continue
+            offline_cmd = [self.native("doa-offline"), "--log", r["replay"], "--config", config_path,
+                           "--doa", r["doa_mode"],
+                           "--seed", config_value(config, "daemon", "seed", "42")]
+            if r["doa_mode"] == "hessian":
+                offline_cmd += ["--hessian-threshold",
+                                config_value(config, "doa", "hessian_threshold", "0.7")]
+            if r["doa_mode"] == "network":
+                offline_cmd += ["--weights", r["weights_local"]]
+            log(f"native reference: doa-offline on the {name} replay (doa={r['doa_mode']}, "
+                f"--config {os.path.basename(config_path)})")
+            offline_out = os.path.join(self.work, f"offline-{name}")
+            run(offline_cmd + ["--out", offline_out], self.deadline, "doa-offline")
+            r["offline_traj"] = os.path.join(offline_out, "trajectory.tum")
+        self.run_by_name = {r["name"]: r for r in runs}
+        params["HIL"] = "1"
+        params["HIL_RUNS"] = " ".join(hil_runs)
+        if "faults" in self.args.steps:
+            params["FAULT_DISK_KB"] = str(self.args.fault_disk_kb)
 
     # -- the boot ------------------------------------------------------------------------------------
     def boot(self):
@@ -356,6 +405,9 @@ class Run:
                 what, fields = event
                 if what == "ready" and "serial-probe" in fields["_words"]:
                     self.feed_probe(board)
+                elif what == "hil-run":
+                    self.current_run = fields.get("name", "")
+                    log(f"guest: hil-run {self.current_run}")
                 elif what == "ready" and "can-player" in fields["_words"]:
                     self.feed_replay(board, fields)
                 elif what == "ready" and "serial-gtest" in fields["_words"]:
@@ -367,8 +419,11 @@ class Run:
                     self.stop_background_feed()
                 if what in ("boot", "can-probe", "serial-probe", "gtest", "daemon",
                             "can-player", "can-player-start", "host-fed", "evidence",
-                            "daemon-status", "daemon-log", "done", "warning"):
+                            "daemon-status", "daemon-log", "done", "warning", "fault",
+                            "fault-status"):
                     self.results.setdefault(what, []).append(fields)
+                    if getattr(self, "current_run", ""):
+                        self.run_by_name[self.current_run].setdefault(what, []).append(fields)
                     log(f"guest: {what} " + " ".join(f"{k}={v}" for k, v in fields.items()
                                                       if k != "_words") +
                         (" " + " ".join(fields["_words"]) if fields["_words"] else ""))
@@ -415,22 +470,62 @@ class Run:
         self._feed_thread = None
 
     def feed_replay(self, board, fields):
-        with open(os.path.join(self.replay, "m10p.bin"), "rb") as handle:
+        r = self.run_by_name[self.current_run]
+        with open(os.path.join(r["replay"], "m10p.bin"), "rb") as handle:
             data = handle.read()
-        packets = read_index(os.path.join(self.replay, "m10p.index"))
+        packets = read_index(os.path.join(r["replay"], "m10p.index"))
         # One origin for both streams, a little before the first sample so that neither starts
         # before the go line has reached the guest.
         first_ns = min(packets[0][1], int(fields.get("first_ns", packets[0][1])))
         origin_ns = first_ns - int(self.args.lead_s * 1e9)
         board.send_console(f"go {origin_ns}\n")
         start = time.monotonic()
-        self.feed_start_host = start
-        sent, late = board.feed(lidar_schedule(data, packets, origin_ns), start)
+        schedule = lidar_schedule(data, packets, origin_ns)
+        unplug = None
+        if r["name"] == "faults":
+            schedule, unplug = self.unplugged(board, schedule, start)
+        sent, late = board.feed(schedule, start)
         board.send_console(f"fed {sent}\n")
-        self.replay_fed = {"bytes": sent, "packets": len(packets), "max_late_ms": late * 1e3,
+        r["replay_fed"] = {"bytes": sent, "packets": len(packets), "max_late_ms": late * 1e3,
                            "duration_s": time.monotonic() - start, "origin_ns": origin_ns}
-        log(f"host: fed {sent} B of m10p.bin ({len(packets)} packets) paced by m10p.index, "
-            f"max late {late * 1e3:.1f} ms, {time.monotonic() - start:.1f} s")
+        if unplug is not None:
+            r["unplug"] = unplug
+        if r["name"] == "office":
+            self.replay_fed = r["replay_fed"]
+        log(f"host: fed {sent} B of {r['name']}'s m10p.bin ({len(packets)} packets) paced by "
+            f"m10p.index, max late {late * 1e3:.1f} ms, {time.monotonic() - start:.1f} s")
+
+    def unplugged(self, board, schedule, start):
+        """The schedule with the lidar's USB adapter unplugged (QEMU monitor device_del) from
+        unplug_at_s to replug_at_s: the bytes due meanwhile are lost, as on the robot."""
+        unplug = {"at_s": self.args.unplug_at_s, "back_s": self.args.replug_at_s}
+
+        def gen():
+            state = "plugged"
+            for offset_s, chunk in schedule:
+                if state == "plugged" and offset_s >= unplug["at_s"]:
+                    delay = start + unplug["at_s"] - time.monotonic()
+                    if delay > 0:
+                        time.sleep(delay)
+                    unplug["del"] = board.monitor("device_del lidar0")
+                    unplug["del_host_s"] = time.monotonic() - start
+                    log(f"host: lidar USB adapter unplugged (device_del) at "
+                        f"{unplug['del_host_s']:.1f} s {unplug['del']}")
+                    state = "unplugged"
+                if state == "unplugged":
+                    if offset_s < unplug["back_s"]:
+                        continue  # the lidar's bytes of the gap: nobody receives them
+                    delay = start + unplug["back_s"] - time.monotonic()
+                    if delay > 0:
+                        time.sleep(delay)
+                    unplug["add"] = board.monitor("device_add usb-serial,chardev=lidar,id=lidar0")
+                    unplug["add_host_s"] = time.monotonic() - start
+                    log(f"host: lidar USB adapter plugged back (device_add) at "
+                        f"{unplug['add_host_s']:.1f} s {unplug['add']}")
+                    state = "replugged"
+                yield offset_s, chunk
+
+        return gen(), unplug
 
     # -- verdicts ------------------------------------------------------------------------------------
     def check(self):
@@ -460,37 +555,45 @@ class Run:
                               f"(log: {self.work}/out/gtest/{name}.log)")
         if "hil" in steps:
             self.check_hil()
+        if "faults" in steps:
+            self.check_faults()
 
     def check_hil(self):
-        player = (self.results.get("can-player") or [{}])[-1]
+        for r in self.runs:
+            self.check_run(r)
+
+    def check_run(self, r):
+        name = r["name"]
+        player = (r.get("can-player") or [{}])[-1]
         if player.get("result") != "pass":
-            self.fail(f"can-player: {player}")
-        exited = [d for d in self.results.get("daemon", []) if "exited" in d["_words"]]
+            self.fail(f"{name}: can-player: {player}")
+        exited = [d for d in r.get("daemon", []) if "exited" in d["_words"]]
         if not exited or exited[0].get("code") != "0":
-            self.fail(f"doa-slamd did not exit cleanly on SIGTERM: {self.results.get('daemon')}")
-        traj = os.path.join(self.work, "out", "daemon", "trajectory.tum")
+            self.fail(f"{name}: doa-slamd did not exit cleanly on SIGTERM: {r.get('daemon')}")
+        traj = os.path.join(self.work, "out", f"daemon-{name}", "trajectory.tum")
         if not os.path.isfile(traj):
-            self.fail(f"doa-slamd wrote no trajectory.tum (guest files in {self.work}/out/daemon)")
+            self.fail(f"{name}: doa-slamd wrote no trajectory.tum (guest files in "
+                      f"{self.work}/out/daemon-{name})")
             return
-        start = (self.results.get("can-player-start") or [{}])[0]
+        start = (r.get("can-player-start") or [{}])[0]
         if "t0_mono_ns" not in start:
-            self.fail("no can-player-start line: cannot map guest time to replay time")
+            self.fail(f"{name}: no can-player-start line: cannot map guest time to replay time")
             return
         # Guest CLOCK_MONOTONIC -> replay clock: t0_mono_ns is when "go origin_ns" was read.
         offset_s = (int(start["origin_ns"]) - int(start["t0_mono_ns"])) * 1e-9
         tested = trajectory_compare.shift(trajectory_compare.read_tum(traj), offset_s)
-        reference = trajectory_compare.read_tum(self.offline_traj)
+        reference = trajectory_compare.read_tum(r["offline_traj"])
         stats = trajectory_compare.compare(tested, reference)
         stats["board_poses"] = len(tested)
         stats["offline_poses"] = len(reference)
-        self.comparison = stats
+        r["comparison"] = stats
         if stats["rmse_m"] > self.args.tolerance_m:
-            self.fail(f"board vs native trajectory RMSE {stats['rmse_m']:.3f} m > "
+            self.fail(f"{name}: board vs native trajectory RMSE {stats['rmse_m']:.3f} m > "
                       f"{self.args.tolerance_m} m")
         # Context, not a verdict: both runs against the simulator's ground truth, anchored at its
         # start pose (the filters start at the origin of their map frame).
-        gt_path = os.path.join(self.replay, "gt.tum")
-        start_pose = tuple(float(self.meta.get(k, 0.0)) for k in
+        gt_path = os.path.join(r["replay"], "gt.tum")
+        start_pose = tuple(float(r["meta"].get(k, 0.0)) for k in
                            ("start_pose_x_m", "start_pose_y_m", "start_pose_yaw_rad"))
         if os.path.isfile(gt_path):
             truth = trajectory_compare.read_tum(gt_path)
@@ -499,8 +602,82 @@ class Run:
             stats["offline_vs_gt_rmse_m"] = trajectory_compare.compare(
                 trajectory_compare.anchor(reference, start_pose), truth)["rmse_m"]
         if stats["compared"] < 0.9 * len(reference):
-            self.fail(f"board trajectory covers {stats['compared']} of {len(reference)} "
+            self.fail(f"{name}: board trajectory covers {stats['compared']} of {len(reference)} "
                       f"reference poses (scans dropped on the board?)")
+
+    def check_faults(self):
+        """The fault run (tests/board/README.md "Fault matrix"): the daemon survives the lidar
+        unplugged and replugged, vcan0 down and up, a full disk and a wall-clock step, reports
+        each, and recovers from each by itself."""
+        r = self.run_by_name.get("faults")
+        if r is None:
+            return
+        faults = {f.get("name"): f for f in r.get("fault", [])}
+        samples = r.get("fault-status", [])
+        exited = [d for d in r.get("daemon", []) if "exited" in d["_words"]]
+        if not exited or exited[0].get("code") != "0":
+            self.fail(f"faults: doa-slamd did not survive to a clean SIGTERM: {r.get('daemon')}")
+
+        def first(after_s, pred):
+            for x in samples:
+                if float(x.get("t_s", -1)) >= after_s and pred(x):
+                    return float(x["t_s"])
+            return None
+
+        rows = {}
+        unplug = r.get("unplug", {})
+        if "add_host_s" in unplug:
+            t_del, t_add = unplug["del_host_s"], unplug["add_host_s"]
+            silent = first(t_del, lambda x: x.get("lidar") == "silent")
+            ok = first(t_add, lambda x: x.get("lidar") == "ok" and x.get("pose_quality") == "tracking")
+            rows["lidar-unplug"] = {"silent_after_s": None if silent is None else silent - t_del,
+                                    "tracking_after_replug_s": None if ok is None else ok - t_add}
+            if silent is None or ok is None:
+                self.fail(f"faults: lidar unplug/replug not seen as silent then ok ({rows['lidar-unplug']})")
+        down = faults.get("vcan0-down")
+        if down:
+            t_down, t_up = float(down["t_s"]), float(down["t_up_s"])
+            silent = first(t_down, lambda x: x.get("odometry") == "silent")
+            ok = first(t_up, lambda x: x.get("odometry") == "ok" and x.get("pose_quality") == "tracking")
+            rows["vcan0-down"] = {"odometry_cpu_ticks": int(down.get("odometry_ticks", -1)),
+                                  "ticks_per_s": int(down.get("hz", 100)),
+                                  "silent_after_s": None if silent is None else silent - t_down,
+                                  "tracking_after_up_s": None if ok is None else ok - t_up}
+            # Spinning: ~1 tick per 10 ms of the window; blocked: a tick or two.
+            window = float(down.get("window_s", 1.5)) * int(down.get("hz", 100))
+            if int(down.get("odometry_ticks", 10**6)) > 0.1 * window:
+                self.fail(f"faults: odometry thread used {down.get('odometry_ticks')} CPU ticks in "
+                          f"{down.get('window_s')} s with vcan0 down (spinning)")
+            if ok is None:
+                self.fail(f"faults: odometry did not come back after vcan0 up ({rows['vcan0-down']})")
+        disk = faults.get("disk-full")
+        if disk:
+            t_fill, t_free = float(disk["t_s"]), float(disk["t_free_s"])
+            before = [x for x in samples if float(x["t_s"]) < t_fill]
+            base = int(before[-1].get("save_failures", 0)) if before else 0
+            failed = first(t_fill, lambda x: int(x.get("save_failures", 0)) > base)
+            saved_base = [x for x in samples if float(x["t_s"]) <= t_free]
+            saved0 = int(saved_base[-1].get("maps_saved", 0)) if saved_base else 0
+            saved = first(t_free, lambda x: int(x.get("maps_saved", 0)) > saved0)
+            rows["disk-full"] = {"failed_after_s": None if failed is None else failed - t_fill,
+                                 "saved_after_free_s": None if saved is None else saved - t_free,
+                                 "map_loads": disk.get("map_loads")}
+            if failed is None or saved is None:
+                self.fail(f"faults: disk full not reported or no save after it ({rows['disk-full']})")
+        clock = faults.get("clock-step")
+        if clock:
+            t_step = float(clock["t_s"])
+            before = [x for x in samples if float(x["t_s"]) < t_step]
+            rejected0 = int(before[-1].get("odometry_rejected", 0)) if before else 0
+            after = [x for x in samples if float(x["t_s"]) >= t_step + 1.0]
+            rejected = int(after[-1].get("odometry_rejected", 0)) if after else -1
+            silent = first(t_step, lambda x: x.get("odometry") == "silent" or x.get("lidar") == "silent")
+            rows["clock-step"] = {"step_s": clock.get("step_s"),
+                                  "odometry_rejected_added": rejected - rejected0,
+                                  "went_silent": silent is not None}
+            if rejected - rejected0 > 2 or silent is not None:
+                self.fail(f"faults: the wall-clock step disturbed the inputs ({rows['clock-step']})")
+        r["rows"] = rows
 
     def summary(self):
         log("---- summary ----")
@@ -511,10 +688,10 @@ class Run:
             log("host feed: " + " ".join(f"{k}={v:.1f}" if isinstance(v, float) else f"{k}={v}"
                                          for k, v in self.replay_fed.items()))
         status = {}
-        for line in self.results.get("daemon-status", []):
+        for line in (self.runs[0] if getattr(self, "runs", None) else self.results).get("daemon-status", []):
             status.update({k: v for k, v in line.items() if k != "_words"})
         if status:
-            player = (self.results.get("can-player") or [{}])[-1]
+            player = ((self.runs[0] if getattr(self, "runs", None) else self.results).get("can-player") or [{}])[-1]
             keys = ("lidar_bytes", "lidar_scans", "scan_drops", "lidar_parse_errors", "lidar_gaps",
                     "lidar_restamped", "lidar_restamp_max_ms", "can_frames",
                     "odometry_samples", "odometry_drops", "slam_scans", "slam_updates",
@@ -523,9 +700,12 @@ class Run:
                 f" (host fed {self.replay_fed.get('bytes', '?') if hasattr(self, 'replay_fed') else '?'} B,"
                 f" player sent {player.get('sent', '?')} frames, late p50/p99 "
                 f"{player.get('late_p50_us', '?')}/{player.get('late_p99_us', '?')} us)")
-        if hasattr(self, "comparison"):
-            c = self.comparison
-            log(f"trajectory board (doa-slamd, serial+SocketCAN, emulated A72) vs native doa-offline: "
+        for r in getattr(self, "runs", []):
+            if "comparison" not in r:
+                continue
+            c = r["comparison"]
+            log(f"[{r['name']}: {r['scenario']}, doa={r['doa_mode']}] trajectory board (doa-slamd, "
+                f"serial+SocketCAN, emulated A72) vs native doa-offline: "
                 f"poses board={c['board_poses']} offline={c['offline_poses']} compared={c['compared']} "
                 f"rmse={c['rmse_m']:.4f} m max={c['max_m']:.4f} m final={c['final_m']:.4f} m "
                 f"max_yaw={c['max_yaw_deg']:.2f} deg path={c['reference_length_m']:.1f} m "
@@ -533,6 +713,10 @@ class Run:
             if "board_vs_gt_rmse_m" in c:
                 log(f"against the simulator's ground truth: board rmse={c['board_vs_gt_rmse_m']:.4f} m, "
                     f"doa-offline rmse={c['offline_vs_gt_rmse_m']:.4f} m")
+        faults = getattr(self, "run_by_name", {}).get("faults", {})
+        for row, values in faults.get("rows", {}).items():
+            log(f"fault {row}: " + " ".join(
+                f"{k}={v:.2f}" if isinstance(v, float) else f"{k}={v}" for k, v in values.items()))
         elapsed = time.monotonic() - self.start
         # Emulated real time depends on host CPU: a loaded host shows up as late CAN frames.
         log(f"host: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} "
@@ -550,9 +734,20 @@ def main():
     parser.add_argument("--cross-build", default=os.path.join(REPO, "build", "aarch64"))
     parser.add_argument("--cache", default=os.path.join(REPO, "build", "board-cache"))
     parser.add_argument("--work", default=os.path.join(REPO, "build", "board-hil"))
-    parser.add_argument("--steps", default="probe,gtest,hil",
+    parser.add_argument("--steps", default="probe,gtest,hil,faults",
                         type=lambda s: [x for x in s.split(",") if x])
     parser.add_argument("--scenario", default="eval-office")
+    parser.add_argument("--corridor-scenario", default="eval-corridor-featureless-60m",
+                        help="the second daemon run (issue 22: the featureless corridor)")
+    parser.add_argument("--corridor-duration-s", type=float, default=20.0,
+                        help="its first seconds (0: no corridor run)")
+    parser.add_argument("--doa-on", type=int, default=1,
+                        help="1: [doa] source = \"network\" when the shipped config has it off")
+    parser.add_argument("--unplug-at-s", type=float, default=4.0,
+                        help="fault run: the lidar adapter is unplugged (device_del) at this time")
+    parser.add_argument("--replug-at-s", type=float, default=7.0)
+    parser.add_argument("--fault-disk-kb", type=int, default=4096,
+                        help="fault run: size of the tmpfs the state directory lives on")
     parser.add_argument("--seed", type=int, default=42)
     parser.add_argument("--duration-s", type=float, default=20.0,
                         help="replay only the scenario's first seconds (real-time on the board)")
@@ -577,10 +772,10 @@ def main():
     parser.add_argument("--host-nice", type=int, default=-10,
                         help="nice value of qemu on the host (negative needs root; 0: normal)")
     parser.add_argument("--memory-mb", type=int, default=1024)
-    parser.add_argument("--budget-s", type=float, default=280.0,
+    parser.add_argument("--budget-s", type=float, default=560.0,
                         help="the whole stage's time bound, image build included")
     args = parser.parse_args()
-    unknown = set(args.steps) - {"probe", "gtest", "hil"}
+    unknown = set(args.steps) - {"probe", "gtest", "hil", "faults"}
     if unknown:
         parser.error(f"unknown steps {sorted(unknown)}")
     # `timeout` (run-board-test) stops the stage with SIGTERM: unwind, so the board is killed.

@@ -97,9 +97,9 @@ Trajectory LosslessReference(const TempDir& dir, const TinyReplayOptions& option
   TinyReplayOptions clean;
   clean.duration_s = options.duration_s;
   EXPECT_TRUE(WriteTinyReplay(dir.File("clean"), clean).ok());
-  EXPECT_EQ(WaitForExit(ForkDaemon(Replay(dir.File("clean"), dir.File("clean-out"), true)),
-                        kRunTimeout),
-            std::optional<int>(0));
+  EXPECT_EQ(
+      WaitForExit(ForkDaemon(Replay(dir.File("clean"), dir.File("clean-out"), true)), kRunTimeout),
+      std::optional<int>(0));
   return ReadTrajectory(dir.File("clean-out/latest/trajectory.tum"));
 }
 
@@ -227,8 +227,7 @@ TEST(FaultMatrix, OdometerJumpsAreRejectedOrRebaselined) {
   options.odometer_reset_at_s = 3.0;
   ASSERT_TRUE(WriteTinyReplay(dir.File("replay"), options).ok());
   const Trajectory reference = LosslessReference(dir, options);
-  ASSERT_EQ(WaitForExit(ForkDaemon(Replay(dir.File("replay"), dir.File("out"), true)),
-                        kRunTimeout),
+  ASSERT_EQ(WaitForExit(ForkDaemon(Replay(dir.File("replay"), dir.File("out"), true)), kRunTimeout),
             std::optional<int>(0));
   const Trajectory trajectory = ReadTrajectory(dir.File("out/latest/trajectory.tum"));
   Result<ReplyLine> last = ParseReplyLine(LastLine(dir.File("out/latest/status.log")));
@@ -257,8 +256,7 @@ TEST(FaultMatrix, ACanBurstAtBusSpeedLosesNoScan) {
   ASSERT_EQ(WaitForExit(pid, kRunTimeout), std::optional<int>(0));
   Result<ReplyLine> last = ParseReplyLine(LastLine(dir.File("out/latest/status.log")));
   ASSERT_TRUE(last.ok());
-  const Difference d =
-      Compare(ReadTrajectory(dir.File("out/latest/trajectory.tum")), reference);
+  const Difference d = Compare(ReadTrajectory(dir.File("out/latest/trajectory.tum")), reference);
   std::printf(
       "fault-matrix: CAN burst at bus speed | can_frames=%llu odometry_drops=%llu "
       "scan_drops=%llu dropped_late=%llu | trajectory vs lossless max %.4f m over %zu poses | "
