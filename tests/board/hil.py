@@ -251,8 +251,12 @@ class Run:
         if "gtest" in steps or "hil" in steps or "faults" in steps:
             for name, scenario, duration in (("office", self.args.scenario, self.args.duration_s),
                                              ("corridor", self.args.corridor_scenario,
-                                              self.args.corridor_duration_s)):
+                                              self.args.corridor_duration_s),
+                                             ("faults", self.args.scenario,
+                                              self.args.fault_duration_s)):
                 if name == "corridor" and (duration <= 0 or "hil" not in steps):
+                    continue
+                if name == "faults" and "faults" not in steps:
                     continue
                 full = os.path.join(self.work, f"replay-{name}-full")
                 replay = os.path.join(self.work, f"replay-{name}")
@@ -264,8 +268,10 @@ class Run:
                 shutil.rmtree(full)
                 self.runs.append({"name": name, "scenario": scenario, "replay": replay,
                                   "meta": meta})
-            self.replay = self.runs[0]["replay"]
-            self.meta = self.runs[0]["meta"]
+            self.fault_run = next((r for r in self.runs if r["name"] == "faults"), None)
+            self.runs = [r for r in self.runs if r["name"] != "faults"]
+            self.replay = (self.runs or [self.fault_run])[0]["replay"]
+            self.meta = (self.runs or [self.fault_run])[0]["meta"]
         if "probe" in steps:
             bins += [self.cross("doa-board-can-probe"), self.cross("doa-board-serial-probe")]
             params["PROBE_SERIAL_BYTES"] = str(self.args.probe_bytes)
@@ -332,7 +338,7 @@ class Run:
         if "faults" in self.args.steps:
             # The fault run: the office replay again, its own state directory on a small tmpfs
             # (a disk that really fills), saves every 2 s.
-            runs.append(dict(self.runs[0], name="faults"))
+            runs.append(self.fault_run)
         weights_done = set()
         for r in runs:
             name = r["name"]
@@ -352,11 +358,10 @@ class Run:
             params[f"DAEMON_CONFIG_{name}"] = guest_config
             params[f"DAEMON_STATE_DIR_{name}"] = state_dir
             params[f"DAEMON_SOCKET_{name}"] = socket_path
-            params[f"DAEMON_CANDUMP_{name}"] = f"/opt/doa/replay-{r['name'] if name != 'faults' else 'office'}/odom.candump"
+            params[f"DAEMON_CANDUMP_{name}"] = f"/opt/doa/replay-{name}/odom.candump"
             files.append(f"{config_path}={guest_config}")
-            if name != "faults":
-                files.append(f"{os.path.join(r['replay'], 'odom.candump')}="
-                             f"/opt/doa/replay-{name}/odom.candump")
+            files.append(f"{os.path.join(r['replay'], 'odom.candump')}="
+                         f"/opt/doa/replay-{name}/odom.candump")
             hil_runs.append(name)
             if r["doa_mode"] == "network":
                 weights = config_value(config, "doa", "weights", "")
@@ -387,6 +392,9 @@ class Run:
         params["HIL_RUNS"] = " ".join(hil_runs)
         if "faults" in self.args.steps:
             params["FAULT_DISK_KB"] = str(self.args.fault_disk_kb)
+            params["FAULT_VCAN_AT_S"] = str(int(self.args.vcan_down_at_s))
+            params["FAULT_DISK_AT_S"] = str(int(self.args.disk_full_at_s))
+            params["FAULT_CLOCK_AT_S"] = str(int(self.args.clock_step_at_s))
 
     # -- the boot ------------------------------------------------------------------------------------
     def boot(self):
@@ -661,7 +669,7 @@ class Run:
             saved = first(t_free, lambda x: int(x.get("maps_saved", 0)) > saved0)
             rows["disk-full"] = {"failed_after_s": None if failed is None else failed - t_fill,
                                  "saved_after_free_s": None if saved is None else saved - t_free,
-                                 "map_loads": disk.get("map_loads")}
+                                 "map_present": disk.get("map_present")}
             if failed is None or saved is None:
                 self.fail(f"faults: disk full not reported or no save after it ({rows['disk-full']})")
         clock = faults.get("clock-step")
@@ -671,7 +679,8 @@ class Run:
             rejected0 = int(before[-1].get("odometry_rejected", 0)) if before else 0
             after = [x for x in samples if float(x["t_s"]) >= t_step + 1.0]
             rejected = int(after[-1].get("odometry_rejected", 0)) if after else -1
-            silent = first(t_step, lambda x: x.get("odometry") == "silent" or x.get("lidar") == "silent")
+            silent = next((x for x in samples if t_step <= float(x["t_s"]) <= t_step + 4.0 and
+                           (x.get("odometry") == "silent" or x.get("lidar") == "silent")), None)
             rows["clock-step"] = {"step_s": clock.get("step_s"),
                                   "odometry_rejected_added": rejected - rejected0,
                                   "went_silent": silent is not None}
@@ -746,6 +755,11 @@ def main():
     parser.add_argument("--unplug-at-s", type=float, default=4.0,
                         help="fault run: the lidar adapter is unplugged (device_del) at this time")
     parser.add_argument("--replug-at-s", type=float, default=7.0)
+    parser.add_argument("--vcan-down-at-s", type=float, default=9.0)
+    parser.add_argument("--disk-full-at-s", type=float, default=14.0)
+    parser.add_argument("--clock-step-at-s", type=float, default=24.0)
+    parser.add_argument("--fault-duration-s", type=float, default=32.0,
+                        help="the fault run's replay: the office's first seconds")
     parser.add_argument("--fault-disk-kb", type=int, default=4096,
                         help="fault run: size of the tmpfs the state directory lives on")
     parser.add_argument("--seed", type=int, default=42)
