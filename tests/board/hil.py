@@ -12,7 +12,12 @@ One boot of qemu-system-aarch64 -M virt -cpu cortex-a72 -smp 4 runs, in order:
           feeds through the emulated FTDI adapter paced by m10p.index, and its 0x311/0x221 frames,
           which doa-board-can-player writes onto vcan0 at their timestamps; both start on one
           "go" so they share the replay's time origin.
-The daemon's trajectory is then compared with doa-offline's run of the same replay on the host.
+          It runs twice, on the office and on the featureless corridor, with DOA on.
+  faults  doa-slamd once more while the host unplugs and replugs the lidar's USB adapter (QEMU
+          monitor) and the guest takes vcan0 down and up, fills the state directory's tmpfs and
+          steps the wall clock (README.md "The fault run").
+Each daemon run's trajectory is then compared with doa-offline's run of the same replay on the
+host.
 """
 
 import argparse

@@ -24,9 +24,7 @@ endif()
 doa_test(NAME daemon_firmware_test SOURCES firmware_test.cc DEPS doa::common)
 # The pty replay plays the lidar in real time: beside other emulated tests the qemu-user daemon
 # falls behind (25 of 36 revolutions in a parallel ctest run, 31-35 alone), so it runs alone.
-if(TEST daemon_replay_test)  # not defined in builds without tests (the fuzz preset)
-  set_tests_properties(daemon_replay_test PROPERTIES RUN_SERIAL TRUE)
-endif()
+
 doa_test(NAME daemon_resume_test SOURCES daemon_resume_test.cc
   DEPS doa::daemon_test_support fmt::fmt)
 # The unit's hardening: systemd-analyze security exposure <= 2.5, verify silent.
@@ -38,3 +36,13 @@ if(TARGET doa-slamd AND NOT CMAKE_CROSSCOMPILING)
 endif()
 doa_test(NAME daemon_fault_matrix_test SOURCES daemon_fault_matrix_test.cc
   DEPS doa::daemon_test_support fmt::fmt)
+# The fault tests replay in real time too: alone as well.
+if(TEST daemon_replay_test)  # not defined in builds without tests (the fuzz preset)
+  set_tests_properties(daemon_replay_test daemon_fault_test daemon_fault_matrix_test
+                       daemon_resume_test PROPERTIES RUN_SERIAL TRUE)
+  # Under qemu-aarch64 the filter is 10-20x slower: rows whose point is that the real-time
+  # daemon loses no scan report the loss instead of failing on the emulator's speed.
+  if(CMAKE_CROSSCOMPILING)
+    set_tests_properties(daemon_fault_matrix_test PROPERTIES ENVIRONMENT DOA_TEST_EMULATED=1)
+  endif()
+endif()

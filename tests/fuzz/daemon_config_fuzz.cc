@@ -19,7 +19,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const doa::daemon::DaemonConfig& c = *config;
   if (c.lidar.baud < 1200 || c.lidar.baud > 4'000'000) std::abort();
   if (!(c.lidar.max_range_m > c.lidar.min_range_m)) std::abort();
-  if (!std::isfinite(c.odometry.effective_track_width_m) || c.odometry.effective_track_width_m < 0.05) {
+  if (!std::isfinite(c.odometry.effective_track_width_m) ||
+      c.odometry.effective_track_width_m < 0.05) {
     std::abort();
   }
   if (c.output.max_clients < 1 || c.control.max_output_bytes < 4096) std::abort();

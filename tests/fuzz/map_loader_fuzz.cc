@@ -12,7 +12,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string_view bytes(reinterpret_cast<const char*>(data), size);
   const std::size_t split = bytes.find('\0');
   const std::string_view yaml = bytes.substr(0, split);
-  const std::string_view pgm = split == std::string_view::npos ? std::string_view() : bytes.substr(split + 1);
+  const std::string_view pgm =
+      split == std::string_view::npos ? std::string_view() : bytes.substr(split + 1);
   const auto fields = doa::daemon::ParseMapYaml(yaml, "map.yaml");
   if (fields.ok() && (fields->image.empty() || !(fields->resolution_m > 0))) std::abort();
   const auto image = doa::daemon::DecodePgm(pgm, "map.pgm");

@@ -12,7 +12,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   doa::daemon::DaemonConfig config;
-  const doa::Status status = doa::daemon::ApplyReplayMetaText(text, "meta.txt", size % 2 == 0, config);
+  const doa::Status status =
+      doa::daemon::ApplyReplayMetaText(text, "meta.txt", size % 2 == 0, config);
   if (!status.ok()) {
     if (status.error().message.rfind("meta.txt", 0) != 0) std::abort();
     return 0;

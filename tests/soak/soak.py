@@ -151,8 +151,14 @@ def main():
     laps = laps_scenario(args.minutes, scenario)
     replay = os.path.join(args.work, "replay")
     log(f"simulating {laps} lap(s) of eval-office ({args.minutes:.0f} min requested)")
+    full = os.path.join(args.work, "replay-laps")
     subprocess.run([os.path.join(sim_build, "bin", "doa-sim"), "run", "--scenario", scenario,
-                    "--out", replay, "--quiet"], check=True)
+                    "--out", full, "--quiet"], check=True)
+    # Exactly the minutes asked for (the last lap cut where they end).
+    sys.path.insert(0, os.path.join(REPO, "tests", "board"))
+    import hil  # noqa: E402
+    hil.truncate_replay(full, replay, args.minutes * 60.0)
+    shutil.rmtree(full)
     with open(os.path.join(replay, "meta.txt"), encoding="utf-8") as handle:
         meta = dict(l.strip().split("=", 1) for l in handle if "=" in l and not l.startswith("#"))
     drive_s = float(meta["duration_s"])
@@ -255,6 +261,8 @@ def main():
         failures.append(f"RSS slope {slope:.1f} MB/h > {args.max_rss_slope_mb_per_h}")
     if not math.isnan(ratio) and ratio > args.max_p99_ratio:
         failures.append(f"p99 update latency grew {ratio:.2f}x across windows")
+    if stream["lines"] == 0:
+        failures.append(f"the pose stream delivered nothing ({stream['error']})")
     log(f"summary: exit {code}, {drive_s / 60:.1f} min of driving in {wall_s / 60:.1f} min, "
         f"{summary['updates']} updates, {summary['scans']} scans, RSS {summary['rss_first_mb']:.1f} -> "
         f"{summary['rss_last_mb']:.1f} MB, slope after warm-up {slope:.2f} MB/h, p99 max/first "
