@@ -219,7 +219,9 @@ TEST(FaultMatrix, AClientFloodingCommandsDoesNotStarveTheOthers) {
       static_cast<unsigned long long>(Field(last->fields, "dropped_late")));
   EXPECT_GT(replies.load(), Emulated() ? 200U : 1000U);
   EXPECT_LT(max_reply_ms, 500.0);
-  if (!Emulated()) EXPECT_EQ(Field(last->fields, "scan_drops"), 0U);
+  if (!Emulated()) {
+    EXPECT_EQ(Field(last->fields, "scan_drops"), 0U);
+  }
 }
 
 // Odometer faults: one corrupt frame (100 m in 20 ms) and the counters restarting from zero.
