@@ -250,6 +250,10 @@ TEST_P(DaemonFaults, SigtermMidRunSavesAndExitsZero) {
   EXPECT_EQ(saved.exit_code, 0) << saved.output;
   EXPECT_EQ(saved.output, "ok saved=" + dir.File("out/manual.yaml") + "\n");
   EXPECT_TRUE(LoadMap(dir.File("out/manual.yaml")).ok());
+  const Slamctl again = RunSlamctl("--socket " + socket + " save-map manual-2");
+  EXPECT_NE(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("at most one per 5.0 s"), std::string::npos) << again.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.File("out/manual-2.yaml")));
   const Slamctl outside = RunSlamctl("--socket " + socket + " save-map " + dir.File("manual"));
   EXPECT_NE(outside.exit_code, 0) << outside.output;
   EXPECT_NE(outside.output.find("outside the state directory"), std::string::npos)
