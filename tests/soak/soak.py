@@ -40,7 +40,7 @@ def laps_scenario(minutes, out_path):
         text = handle.read()
     match = re.search(r"waypoints = \[(.*?)\]\nspeed_mps", text, re.S)
     points = re.findall(r"\[([-0-9.]+), ([-0-9.]+)\]", match.group(1))
-    lap_s = 4.0 * 60.0
+    lap_s = 200.0  # one lap is 213 s: round up generously, the replay is cut to `minutes`
     laps = max(1, math.ceil(minutes * 60.0 / lap_s))
     route = list(points)
     for _ in range(laps - 1):
