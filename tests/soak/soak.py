@@ -238,6 +238,10 @@ def main():
             f"{win['p99_ms']:.1f} max {win['max_ms']:.1f}, RSS {win['rss_mb']:.1f} MB")
     warm = [(t, r) for t, r, _ in samples if t >= args.warmup_min * 60.0]
     slope = slope_per_hour(warm) if len(warm) >= 10 else float("nan")  # per hour of driving
+    # The second half alone: whether the growth is levelling off (a bound being approached, e.g.
+    # particles' copy-on-write tiles) or steady (a leak).
+    half = [(t, r) for t, r, _ in samples if t >= drive_done_s / 2]
+    slope_second_half = slope_per_hour(half) if len(half) >= 10 else float("nan")
     drops = {k: int(last.get(k, 0)) for k in ("scan_drops", "odometry_drops", "dropped_late",
                                               "dropped_too_old", "stream_lines_dropped",
                                               "clients_closed_slow")}
@@ -247,9 +251,10 @@ def main():
                "laps": laps, "updates": int(last.get("slam_updates", 0)),
                "scans": int(last.get("slam_scans", 0)), "rss_first_mb": samples[0][1] if samples else None,
                "rss_last_mb": samples[-1][1] if samples else None,
-               "rss_slope_mb_per_h": slope, "p99_ratio": ratio, "drops": drops,
+               "rss_slope_mb_per_h": slope, "rss_slope_second_half_mb_per_h": slope_second_half, "p99_ratio": ratio, "drops": drops,
                "stream_lines_read": stream["lines"], "build": args.build, "overrides": overrides,
-               "windows": windows}
+               "windows": windows,
+               "rss_samples": [(round(t, 1), round(r, 2)) for t, r, _ in samples]}
     with open(os.path.join(args.work, "soak.json"), "w", encoding="utf-8") as handle:
         json.dump(summary, handle, indent=1)
     failures = []
@@ -265,7 +270,8 @@ def main():
         failures.append(f"the pose stream delivered nothing ({stream['error']})")
     log(f"summary: exit {code}, {drive_s / 60:.1f} min of driving in {wall_s / 60:.1f} min, "
         f"{summary['updates']} updates, {summary['scans']} scans, RSS {summary['rss_first_mb']:.1f} -> "
-        f"{summary['rss_last_mb']:.1f} MB, slope after warm-up {slope:.2f} MB/h, p99 max/first "
+        f"{summary['rss_last_mb']:.1f} MB, slope after warm-up {slope:.2f} MB/h (second half "
+        f"{slope_second_half:.2f} MB/h), p99 max/first "
         f"window {ratio:.2f}, drops {drops}, {stream['lines']} stream lines read")
     log("result=" + ("PASS" if not failures else "FAIL " + "; ".join(failures)))
     return 0 if not failures else 1
