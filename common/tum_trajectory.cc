@@ -52,6 +52,13 @@ Result<Trajectory> ParseTum(const std::string& text, const std::string& source_n
         return Error{source_name + ":" + std::to_string(line_number) + ": non-finite value"};
       }
     }
+    // A stamp or coordinate no trajectory has (found by tests/fuzz/tum_reader_fuzz: 4e124 s read
+    // back as a line FormatTumLine cannot hold).
+    if (std::abs(v[0]) > 1e12 || std::abs(v[1]) > 1e9 || std::abs(v[2]) > 1e9 ||
+        std::abs(v[3]) > 1e9) {
+      return Error{source_name + ":" + std::to_string(line_number) +
+                   ": stamp or position out of range (|t| <= 1e12 s, |x|, |y|, |z| <= 1e9 m)"};
+    }
     const double qx = v[4], qy = v[5], qz = v[6], qw = v[7];
     if (std::abs(qx * qx + qy * qy + qz * qz + qw * qw - 1.0) > 1e-3) {
       return Error{source_name + ":" + std::to_string(line_number) +

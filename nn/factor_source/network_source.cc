@@ -75,12 +75,14 @@ double NetworkSource::FactorFor(const slam::UpdateRecord& update) {
   if (float_engine_) {
     FloatTokenFeatures current;
     float_engine_->Encode(token, &current);
-    a = float_engine_->Decide(current, has_previous_ ? float_previous_ : current);
+    a = static_cast<double>(
+        float_engine_->Decide(current, has_previous_ ? float_previous_ : current));
     float_previous_ = current;
   } else {
     FixedTokenFeatures current;
     fixed_engine_->Encode(token, &current);
-    a = fixed_engine_->Decide(current, has_previous_ ? fixed_previous_ : current);
+    a = static_cast<double>(
+        fixed_engine_->Decide(current, has_previous_ ? fixed_previous_ : current));
     fixed_previous_ = current;
   }
   has_previous_ = true;

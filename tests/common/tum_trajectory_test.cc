@@ -36,5 +36,15 @@ TEST(TumTrajectoryTest, RejectsNonUnitQuaternion) {
   EXPECT_NE(read.error().message.find("unit"), std::string::npos);
 }
 
+// Found by tests/fuzz/tum_reader_fuzz: a 4e124 s stamp was accepted and written back as a line
+// that no longer parsed.
+TEST(TumTrajectoryTest, RejectsStampsAndPositionsNoTrajectoryHas) {
+  const Result<Trajectory> read = ParseTum("4e124 0.1 0.2 0 0 0 0 1\n", "big.tum");
+  ASSERT_FALSE(read.ok());
+  EXPECT_NE(read.error().message.find("out of range"), std::string::npos);
+  EXPECT_FALSE(ParseTum("1 3e9 0 0 0 0 0 1\n", "far.tum").ok());
+  EXPECT_TRUE(ParseTum("1700000000.5 -12.5 3 0 0 0 0 1\n", "ok.tum").ok());
+}
+
 }  // namespace
 }  // namespace doa
