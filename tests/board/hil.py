@@ -684,12 +684,16 @@ class Run:
             rejected0 = int(before[-1].get("odometry_rejected", 0)) if before else 0
             after = [x for x in samples if float(x["t_s"]) >= t_step + 1.0]
             rejected = int(after[-1].get("odometry_rejected", 0)) if after else -1
-            silent = next((x for x in samples if t_step <= float(x["t_s"]) <= t_step + 4.0 and
-                           (x.get("odometry") == "silent" or x.get("lidar") == "silent")), None)
+            # Measured: the step can cost one odometry sample (a frame queued across the step is
+            # stamped at its read time, the next at its kernel stamp, earlier) and a blip of
+            # "odometry silent" on the emulated board; the inputs must be ok again within 1.5 s.
+            silent = [x for x in samples if t_step <= float(x["t_s"]) <= t_step + 4.0 and
+                      (x.get("odometry") == "silent" or x.get("lidar") == "silent")]
+            last_silent = max((float(x["t_s"]) for x in silent), default=t_step)
             rows["clock-step"] = {"step_s": clock.get("step_s"),
                                   "odometry_rejected_added": rejected - rejected0,
-                                  "went_silent": silent is not None}
-            if rejected - rejected0 > 2 or silent is not None:
+                                  "silent_for_s": last_silent - t_step if silent else 0.0}
+            if rejected - rejected0 > 2 or (silent and last_silent - t_step > 1.5):
                 self.fail(f"faults: the wall-clock step disturbed the inputs ({rows['clock-step']})")
         r["rows"] = rows
 
@@ -763,7 +767,7 @@ def main():
     parser.add_argument("--vcan-down-at-s", type=float, default=9.0)
     parser.add_argument("--disk-full-at-s", type=float, default=14.0)
     parser.add_argument("--clock-step-at-s", type=float, default=24.0)
-    parser.add_argument("--fault-duration-s", type=float, default=32.0,
+    parser.add_argument("--fault-duration-s", type=float, default=45.0,
                         help="the fault run's replay: the office's first seconds")
     parser.add_argument("--fault-disk-kb", type=int, default=4096,
                         help="fault run: size of the tmpfs the state directory lives on")
