@@ -309,8 +309,8 @@ class Run:
             shipped = handle.read()
         # The robot's config; only the device names (the adapter as the kernel names it, vcan0
         # for can0), the sensor calibration of the simulated robot (meta.txt) and the queue
-        # depths change. [slam] and [doa] come from the shipped file as they are, except that
-        # DOA is on: `[doa] source = "network"` when the shipped file has it off.
+        # depths change. [slam] and [doa] come from the shipped file as they are (with --doa-on 1,
+        # `[doa] source = "network"` when the shipped file has it off).
         overrides = {("lidar", "source"): '"serial"', ("lidar", "device"): '"/dev/ttyUSB0"',
                      ("odometry", "source"): '"socketcan"', ("odometry", "interface"): '"vcan0"',
                      # Buffering only: an update takes seconds on the emulated CPU (about 1 G
@@ -759,8 +759,9 @@ def main():
                         help="the second daemon run (issue 22: the featureless corridor)")
     parser.add_argument("--corridor-duration-s", type=float, default=20.0,
                         help="its first seconds (0: no corridor run)")
-    parser.add_argument("--doa-on", type=int, default=1,
-                        help="1: [doa] source = \"network\" when the shipped config has it off")
+    parser.add_argument("--doa-on", type=int, default=0,
+                        help="1: [doa] source = \"network\" when the shipped config has it off "
+                             "(0: the shipped file's [doa] as it is; README.md says why 0)")
     parser.add_argument("--unplug-at-s", type=float, default=4.0,
                         help="fault run: the lidar adapter is unplugged (device_del) at this time")
     parser.add_argument("--replug-at-s", type=float, default=7.0)
