@@ -11,7 +11,7 @@ export CCACHE_BASEDIR := $(CURDIR)
 export CCACHE_NOHASHDIR := true
 
 .PHONY: help deps demo test test-native test-aarch64 test-fuzz test-board board-budgets test-asan test-tsan \
-        fuzz-long soak-long \
+        fuzz-long soak-long test-board-corridor \
         test-sanitizers build cross bench fuzz format format-check tidy package train clean
 
 help:
@@ -103,6 +103,12 @@ soak-long: deps
 test-board: build-aarch64 build-release
 	@./tests/board/run-board-test || { echo "test-board: attempt 1 FAILED; one retry (the failure above is real: read it)"; \
 	  ./tests/board/run-board-test; }
+
+# The HIL stage with the featureless corridor as a second daemon run (issue 22); not yet part of
+# make test: on the emulator its comparison misses 0.05 m in about half the runs
+# (tests/board/README.md "Measured").
+test-board-corridor: build-aarch64 build-release
+	@./tests/board/run-board-test --corridor-duration-s 20
 
 # Instruction counts per call on the emulated Cortex-A72 (-icount shift=0): tests/board/README.md.
 board-budgets: build-aarch64 build-release
