@@ -4,9 +4,10 @@
 
 #include <charconv>
 #include <fstream>
-#include <map>
+#include <sstream>
 
 #include "common/monotonic_clock.h"
+#include "daemon/replay_meta.h"
 #include "drivers/can_odom/agilex_protocol.h"
 #include "drivers/can_odom/candump_frame_source.h"
 #include "drivers/can_odom/socketcan_frame_source.h"
@@ -75,6 +76,7 @@ Result<Inputs> OpenInputs(const DaemonConfig& config, const ReplayOptions& repla
     m10p::SerialPortOptions options;
     options.port_name = lidar.device;
     options.baud = static_cast<int>(lidar.baud);
+    options.wait_for_port = true;
     auto source = m10p::SerialByteSource::Open(options);
     if (!source.ok()) return source.error();
     inputs.lidar = std::move(*source);
@@ -89,6 +91,8 @@ Result<Inputs> OpenInputs(const DaemonConfig& config, const ReplayOptions& repla
     options.interface_name = odometry.interface;
     const can_odom::AgilexV2Protocol protocol;
     options.standard_ids.assign(protocol.used_ids().begin(), protocol.used_ids().end());
+    // Unattended: an adapter missing at start-up is waited for, like one unplugged later.
+    options.wait_for_interface = true;
     auto source = can_odom::SocketCanFrameSource::Open(options);
     if (!source.ok()) return source.error();
     inputs.odometry = std::move(*source);
@@ -108,62 +112,23 @@ Result<Inputs> OpenInputs(const DaemonConfig& config, const ReplayOptions& repla
 }
 
 Status ApplyReplayMeta(const std::string& folder, bool update_thresholds, DaemonConfig& config) {
-  const bool recording = mcap::IsMcapPath(folder);
-  const std::string path = recording ? folder : folder + "/meta.txt";
-  std::map<std::string, std::string, std::less<>> meta;
-  if (recording) {  // its "doa.replay_meta" record holds the same keys
+  if (mcap::IsMcapPath(folder)) {
+    // A recording's "doa.replay_meta" record holds meta.txt's keys: checked by the same reader.
     auto values = mcap::ReadReplayMeta(folder);
     if (!values.ok()) return values.error();
-    meta.insert(values->begin(), values->end());
-  }
-  std::ifstream file;
-  if (!recording) file.open(path);
-  if (!recording && !file) {
-    return Error{fmt::format("{}: cannot open (is {} a replay folder?)", path, folder)};
-  }
-  std::string line;
-  while (!recording && std::getline(file, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    const std::size_t equals = line.find('=');
-    if (equals == std::string::npos) continue;
-    meta[line.substr(0, equals)] = line.substr(equals + 1);
-  }
-  Status status;
-  const auto number = [&](std::string_view key, double& value) {
-    const auto it = meta.find(key);
-    if (it == meta.end() || !status.ok()) return;
-    const std::string& text = it->second;
-    double parsed = 0.0;
-    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), parsed);
-    if (error != std::errc() || end != text.data() + text.size()) {
-      status = Error{fmt::format("{}: {}={} is not a number", path, key, text)};
-      return;
+    std::string text;
+    for (const auto& [key, value] : *values) {
+      if (key == "recorded_by") continue;  // the recording's provenance, not a meta.txt key
+      text += key + "=" + value + "\n";
     }
-    value = parsed;
-  };
-  double min_range_m = config.lidar.min_range_m;
-  double max_range_m = config.lidar.max_range_m;
-  number("m10p_angle_offset_deg", config.lidar.angle_offset_deg);
-  number("m10p_min_range_m", min_range_m);
-  number("m10p_max_range_m", max_range_m);
-  number("lidar_mount_x_m", config.filter.laser_mount.x_m);
-  number("lidar_mount_y_m", config.filter.laser_mount.y_m);
-  number("lidar_mount_yaw_rad", config.filter.laser_mount.yaw_rad);
-  number("odometry_track_width_m", config.odometry.effective_track_width_m);
-  if (update_thresholds) {
-    number("linear_update_m", config.filter.linear_update_m);
-    number("angular_update_rad", config.filter.angular_update_rad);
+    return ApplyReplayMetaText(text, folder, update_thresholds, config);
   }
-  if (!status.ok()) return status;
-  config.lidar.min_range_m = static_cast<float>(min_range_m);
-  config.lidar.max_range_m = static_cast<float>(max_range_m);
-  if (const auto it = meta.find("m10p_clockwise"); it != meta.end()) {
-    if (it->second != "true" && it->second != "false") {
-      return Error{fmt::format("{}: m10p_clockwise must be true or false", path)};
-    }
-    config.lidar.clockwise = it->second == "true";
-  }
-  return Status::Ok();
+  const std::string path = folder + "/meta.txt";
+  std::ifstream file(path);
+  if (!file) return Error{fmt::format("{}: cannot open (is {} a replay folder?)", path, folder)};
+  std::stringstream text;
+  text << file.rdbuf();
+  return ApplyReplayMetaText(text.str(), path, update_thresholds, config);
 }
 
 }  // namespace doa::daemon

@@ -163,6 +163,9 @@ class OccupancyGrid {
     int tile_y_ = 0;
     Tile* tile_ = nullptr;
   };
+  // Overwrites one cell (a saved map restored, daemon/resume_state.h). The window must
+  // already contain the cell (EnsureWindow).
+  void SetCell(int ix, int iy, const Cell& cell) { MutableCell(ix, iy) = cell; }
 
   // How many tiles this grid points at, and how many of them it shares with another grid.
   std::size_t TileCount() const;

@@ -58,6 +58,7 @@ TEST(Config, ShippedFileStatesTheDefaults) {
   EXPECT_EQ(shipped->queues, empty->queues);
   EXPECT_EQ(shipped->doa, empty->doa);
   EXPECT_EQ(shipped->output, empty->output);
+  EXPECT_EQ(shipped->control, empty->control);
   EXPECT_EQ(shipped->realtime, empty->realtime);
   EXPECT_EQ(shipped->liveview, empty->liveview);
   EXPECT_EQ(shipped->record, empty->record);

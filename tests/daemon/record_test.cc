@@ -141,9 +141,9 @@ TEST(Recording, ReplayOfARecordingIsTheReplayOfTheFolder) {
   again.config.record.enabled = false;
   const pid_t second = ForkDaemon(again);
   ASSERT_EQ(WaitForExit(second, kRunTimeout), std::optional<int>(0));
-  const std::string trajectory = ReadText(dir.File("out-a/trajectory.tum"));
+  const std::string trajectory = ReadText(dir.File("out-a/latest/trajectory.tum"));
   EXPECT_FALSE(trajectory.empty());
-  EXPECT_EQ(trajectory, ReadText(dir.File("out-b/trajectory.tum")));
+  EXPECT_EQ(trajectory, ReadText(dir.File("out-b/latest/trajectory.tum")));
 
   // doa-offline's reader: the folder's scans and odometry, exactly.
   auto folder = sim::ReplayFolderReader::Open(dir.File("replay"));

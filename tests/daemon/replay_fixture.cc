@@ -1,5 +1,6 @@
 #include "replay_fixture.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -85,6 +86,7 @@ Result<TinyReplay> WriteTinyReplay(const std::string& dir, const TinyReplayOptio
   std::vector<m10p::PacketRecord> index;
   std::vector<double> ranges;
   const auto end_ns = kTinyReplayStartNs + static_cast<std::int64_t>(o.duration_s * 1e9);
+  const auto start_ns = kTinyReplayStartNs + static_cast<std::int64_t>(o.start_s * 1e9);
   while (writer.plan().stamp_ns < end_ns) {
     const m10p::PacketPlan& plan = writer.plan();
     ranges.assign(plan.point_count, 0.0);
@@ -95,7 +97,14 @@ Result<TinyReplay> WriteTinyReplay(const std::string& dir, const TinyReplayOptio
           CastRay(walls, pose.x_m, pose.y_m, pose.yaw_rad + plan.scan_angle_rad[k]);
       ranges[k] = range <= 25.0 ? range : std::numeric_limits<double>::quiet_NaN();
     }
-    index.push_back(writer.AppendPacket(ranges, bytes));
+    const std::size_t kept = bytes.size();
+    m10p::PacketRecord record = writer.AppendPacket(ranges, bytes);
+    if (record.stamp_ns < start_ns) {
+      bytes.resize(kept);  // before this part of the drive: the packet is not in the folder
+      continue;
+    }
+    record.offset_bytes = kept;  // the writer counts every byte it produced
+    index.push_back(record);
   }
   summary.packets = index.size();
   summary.revolutions = index.size() / 24;
@@ -116,6 +125,7 @@ Result<TinyReplay> WriteTinyReplay(const std::string& dir, const TinyReplayOptio
        stamp += 20'000'000) {
     const double t = static_cast<double>(stamp - kTinyReplayStartNs) * 1e-9;
     if (t >= o.can_gap_start_s && t < o.can_gap_end_s) continue;
+    if (t < o.start_s - 0.1) continue;
     const double travelled = t + 0.1;  // seconds of motion since the first frame
     const double left_m =
         (o.linear_velocity_mps - o.angular_velocity_radps * half_track) * travelled;
@@ -124,6 +134,18 @@ Result<TinyReplay> WriteTinyReplay(const std::string& dir, const TinyReplayOptio
     can_odom::agilex::WheelOdometers odometers;
     odometers.left_mm = static_cast<std::int32_t>(std::lround(left_m * 1000.0));
     odometers.right_mm = static_cast<std::int32_t>(std::lround(right_m * 1000.0));
+    if (o.odometer_reset_at_s > 0 && t >= o.odometer_reset_at_s) {
+      // The base controller restarted: its counters start again from zero.
+      const double at = o.odometer_reset_at_s + 0.1;
+      odometers.left_mm -= static_cast<std::int32_t>(std::lround(
+          (o.linear_velocity_mps - o.angular_velocity_radps * half_track) * at * 1000.0));
+      odometers.right_mm -= static_cast<std::int32_t>(std::lround(
+          (o.linear_velocity_mps + o.angular_velocity_radps * half_track) * at * 1000.0));
+    }
+    if (o.odometer_glitch_at_s > 0 && std::abs(t - o.odometer_glitch_at_s) < 0.0101) {
+      odometers.left_mm += 100'000;  // one corrupt frame: 100 m in 20 ms
+      odometers.right_mm -= 100'000;
+    }
     frames.push_back(can_odom::agilex::EncodeWheelOdometers(odometers, stamp));
     can_odom::agilex::MotionState motion;
     motion.linear_velocity_mmps =
@@ -131,6 +153,20 @@ Result<TinyReplay> WriteTinyReplay(const std::string& dir, const TinyReplayOptio
     motion.angular_velocity_mradps =
         static_cast<std::int16_t>(std::lround(o.angular_velocity_radps * 1000.0));
     frames.push_back(can_odom::agilex::EncodeMotionState(motion, stamp + 1'000'000));
+  }
+  if (o.can_burst_frames > 0) {
+    // Other traffic at the bus's full rate (a 0x221 frame every 250 us: ~4000 frames/s, what
+    // 500 kbit/s carries), between the robot's own frames.
+    const auto burst_ns = kTinyReplayStartNs + static_cast<std::int64_t>(o.can_burst_at_s * 1e9);
+    for (std::int64_t k = 0; k < o.can_burst_frames; ++k) {
+      can_odom::agilex::MotionState motion;
+      motion.linear_velocity_mmps = static_cast<std::int16_t>(k % 1000);
+      frames.push_back(can_odom::agilex::EncodeMotionState(motion, burst_ns + k * 250'000 + 3));
+    }
+    std::stable_sort(frames.begin(), frames.end(),
+                     [](const can_odom::CanFrame& a, const can_odom::CanFrame& b) {
+                       return a.stamp_ns < b.stamp_ns;
+                     });
   }
   summary.can_frames = frames.size();
   if (frames.empty()) return Error{"tiny replay: the options give no CAN frame"};

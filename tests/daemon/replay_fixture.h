@@ -14,11 +14,21 @@ namespace doa::daemon::testing {
 
 struct TinyReplayOptions {
   double duration_s = 4.0;
+  // Only the drive from start_s on (the same packets and frames as a folder from 0 has, so
+  // a folder cut in two at start_s continues the other exactly; the odometer keeps counting).
+  double start_s = 0.0;
   double linear_velocity_mps = 0.3;
   double angular_velocity_radps = 0.1;
   // CAN silence: no frames with stamps in [gap_start_s, gap_end_s) after the start (0 = none).
   double can_gap_start_s = 0.0;
   double can_gap_end_s = 0.0;
+  // Odometer faults: one corrupt 0x311 frame (±100 m) at this time; the counters restarting
+  // from zero (a base controller reboot) at this time (0 = none).
+  double odometer_glitch_at_s = 0.0;
+  double odometer_reset_at_s = 0.0;
+  // Extra 0x221 frames at bus speed (one per 250 us) from can_burst_at_s on.
+  std::int64_t can_burst_frames = 0;
+  double can_burst_at_s = 0.0;
 };
 
 inline constexpr std::int64_t kTinyReplayStartNs = 1'700'000'000'000'000'000;

@@ -205,7 +205,7 @@ test(
 
         // The pose stream against the daemon's own trajectory: the best particle's pose at each
         // scan, as published, against its final path (the best particle may change in between).
-        const trajectory = readTum(path.join(out, 'trajectory.tum'));
+        const trajectory = readTum(path.join(out, 'latest', 'trajectory.tum'));
         const byStamp = new Map(trajectory.map((p) => [Math.round(p[0] * 1e6), p]));
         let matched = 0;
         let worst = 0;

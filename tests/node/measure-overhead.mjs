@@ -62,7 +62,7 @@ function summarise(out, reference) {
   const samples = lines.map((f) => Number(f.update_ms)).filter((v) => v > 0).sort((a, b) => a - b);
   const last = lines[lines.length - 1];
   const at = (p) => samples[Math.min(samples.length - 1, Math.floor(p * samples.length))];
-  const trajectory = readTum(path.join(out, "trajectory.tum"));
+  const trajectory = readTum(path.join(out, "latest", "trajectory.tum"));
   const byStamp = new Map(reference.map((p) => [Math.round(p[0] * 1e6), p]));
   let sum = 0;
   let n = 0;
@@ -82,7 +82,7 @@ function summarise(out, reference) {
 
 fs.copyFileSync(path.join(work, "off.toml"), path.join(work, "reference.toml"));
 const referenceOut = await run("reference", 0, ["--as-fast-as-possible"]);
-const reference = readTum(path.join(referenceOut, "trajectory.tum"));
+const reference = readTum(path.join(referenceOut, "latest", "trajectory.tum"));
 const results = { off: [], on: [] };
 for (let i = 0; i < 2; i++) {
   for (const mode of ["off", "on"]) {
