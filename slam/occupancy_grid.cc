@@ -179,16 +179,18 @@ void OccupancyGrid::AddVisitsAlongRay(int x0, int y0, int x1, int y1) {
   }
 }
 
-void OccupancyGrid::AddVisitsAlongSegment(double x0_m, double y0_m, double x1_m, double y1_m) {
-  int x = CellIndex(x0_m);
-  int y = CellIndex(y0_m);
-  const int end_x = CellIndex(x1_m);
-  const int end_y = CellIndex(y1_m);
+namespace {
+
+// Amanatides & Woo's 4-connected traversal of the segment, calling touch(cell, t_entry) for every
+// cell except the one holding its end (t_entry: the parameter at which the segment enters it).
+template <typename TouchFn>
+void TraverseSegment(double inv_delta, double x0_m, double y0_m, double x1_m, double y1_m, int x,
+                     int y, int end_x, int end_y, TouchFn&& touch) {
   // In cell units with cell boundaries at the integers: cell i spans [i − ½, i + ½)·delta.
-  const double u0 = x0_m * inv_delta_ + 0.5;
-  const double v0 = y0_m * inv_delta_ + 0.5;
-  const double du = (x1_m - x0_m) * inv_delta_;
-  const double dv = (y1_m - y0_m) * inv_delta_;
+  const double u0 = x0_m * inv_delta + 0.5;
+  const double v0 = y0_m * inv_delta + 0.5;
+  const double du = (x1_m - x0_m) * inv_delta;
+  const double dv = (y1_m - y0_m) * inv_delta;
   const int step_x = du > 0.0 ? 1 : -1;
   const int step_y = dv > 0.0 ? 1 : -1;
   constexpr double kNever = std::numeric_limits<double>::infinity();
@@ -200,24 +202,59 @@ void OccupancyGrid::AddVisitsAlongSegment(double x0_m, double y0_m, double x1_m,
   // A 4-connected path from the first cell to the last has exactly this many steps; counting
   // them also bounds the loop whatever the rounding.
   int steps = std::abs(end_x - x) + std::abs(end_y - y);
-  int tile_x = x >> kTileShift;
-  int tile_y = y >> kTileShift;
-  Tile* tile = nullptr;
+  double t_entry = 0.0;
   for (; steps > 0; --steps) {
-    if (tile == nullptr || (x >> kTileShift) != tile_x || (y >> kTileShift) != tile_y) {
-      tile_x = x >> kTileShift;
-      tile_y = y >> kTileShift;
-      tile = MutableTile(tile_x, tile_y);
-    }
-    Touch(tile->cells[LocalIndex(x, y)]);
+    touch(x, y, t_entry);
     if (next_x < next_y) {
+      t_entry = next_x;
       x += step_x;
       next_x += step_tx;
     } else {
+      t_entry = next_y;
       y += step_y;
       next_y += step_ty;
     }
   }
+}
+
+}  // namespace
+
+void OccupancyGrid::AddVisitsAlongSegment(double x0_m, double y0_m, double x1_m, double y1_m,
+                                          std::uint16_t weight) {
+  int tile_x = 0;
+  int tile_y = 0;
+  Tile* tile = nullptr;
+  TraverseSegment(
+      inv_delta_, x0_m, y0_m, x1_m, y1_m, CellIndex(x0_m), CellIndex(y0_m), CellIndex(x1_m),
+      CellIndex(y1_m), [&](int x, int y, double) {
+        if (tile == nullptr || (x >> kTileShift) != tile_x || (y >> kTileShift) != tile_y) {
+          tile_x = x >> kTileShift;
+          tile_y = y >> kTileShift;
+          tile = MutableTile(tile_x, tile_y);
+        }
+        Touch(tile->cells[LocalIndex(x, y)], weight);
+      });
+}
+
+void OccupancyGrid::AddVisitsAlongSegment(double x0_m, double y0_m, double x1_m, double y1_m,
+                                          const double* piece_end, const std::uint16_t* weight,
+                                          int pieces) {
+  int tile_x = 0;
+  int tile_y = 0;
+  Tile* tile = nullptr;
+  int piece = 0;
+  const int last = pieces - 1;
+  TraverseSegment(
+      inv_delta_, x0_m, y0_m, x1_m, y1_m, CellIndex(x0_m), CellIndex(y0_m), CellIndex(x1_m),
+      CellIndex(y1_m), [&](int x, int y, double t_entry) {
+        while (piece < last && t_entry >= piece_end[piece]) ++piece;
+        if (tile == nullptr || (x >> kTileShift) != tile_x || (y >> kTileShift) != tile_y) {
+          tile_x = x >> kTileShift;
+          tile_y = y >> kTileShift;
+          tile = MutableTile(tile_x, tile_y);
+        }
+        Touch(tile->cells[LocalIndex(x, y)], weight[piece]);
+      });
 }
 
 void OccupancyGrid::AddHit(int ix, int iy, double x_m, double y_m) {

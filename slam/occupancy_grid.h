@@ -147,8 +147,15 @@ class OccupancyGrid {
   // A visit for every cell the segment from (x0_m, y0_m) to (x1_m, y1_m) passes through except
   // the one holding its end (Amanatides & Woo's traversal, 4-connected): exact where the
   // Bresenham line between cell centres can miss a cell by rounding both ends. The thinned rays
-  // of slam/scan_registration.h start between the sensor and the wall and need that.
-  void AddVisitsAlongSegment(double x0_m, double y0_m, double x1_m, double y1_m);
+  // of slam/scan_registration.h start between the sensor and the wall and need that. Each cell
+  // gets `weight` visits: a thinned ray stands for the untraced rays beside it.
+  void AddVisitsAlongSegment(double x0_m, double y0_m, double x1_m, double y1_m,
+                             std::uint16_t weight = 1);
+  // The same traversal with a weight that changes along the segment: a cell whose entry point
+  // lies at parameter t ∈ [0, 1) gets weight[p] visits for the first piece p with t < piece_end[p]
+  // (piece_end ascending; the last piece takes the rest). One traversal instead of one per piece.
+  void AddVisitsAlongSegment(double x0_m, double y0_m, double x1_m, double y1_m,
+                             const double* piece_end, const std::uint16_t* weight, int pieces);
   void AddHit(int ix, int iy, double x_m, double y_m);
   // AddHit for a run of hits in scan order: consecutive hits mostly fall in one tile, which is
   // looked up (and made this grid's own) once per run instead of once per hit.
@@ -187,13 +194,14 @@ class OccupancyGrid {
   }
   Tile* MutableTile(int tx, int ty);
   void AddHitToCell(Cell& cell, int ix, int iy, double x_m, double y_m) const;
-  static void Touch(Cell& cell) {
-    if (cell.visits == 0xFFFF) {
+  static void Touch(Cell& cell) { Touch(cell, 1); }
+  static void Touch(Cell& cell, std::uint16_t weight) {
+    while (cell.visits > 0xFFFF - weight) {
       // Halving both keeps the occupancy ratio; the mean stays as it is.
       cell.visits = static_cast<std::uint16_t>(cell.visits / 2);
       cell.hits = static_cast<std::uint16_t>(cell.hits / 2);
     }
-    ++cell.visits;
+    cell.visits = static_cast<std::uint16_t>(cell.visits + weight);
   }
   void ReleaseAll();
 

@@ -107,8 +107,9 @@ TEST(ScanInformation, ACorridorIsWeakAlongItsAxisAndARoomIsNot) {
 }
 
 // Thinned rays: every cell the full registration visits is still visited (within the rays'
-// half-cell spacing at the edges), every hit is the same, and far fewer visits are made.
-TEST(ThinnedRegistration, VisitsTheSameCellsAboutOnceAndKeepsEveryHit) {
+// half-cell spacing at the edges), every hit is the same, the weighted visits add up to the
+// full registration's, and the cells read occupied or free alike.
+TEST(ThinnedRegistration, VisitsTheSameCellsWithTheSameWeightAndKeepsEveryHit) {
   const Pose2D pose{0.2, -0.3, 0.1};
   const LaserScan scan = MakeScan(RoomWorld(), pose, kM10pBeams);
   const FilterConfig config;
@@ -123,7 +124,7 @@ TEST(ThinnedRegistration, VisitsTheSameCellsAboutOnceAndKeepsEveryHit) {
   RegisterScan(thin, *beams, pose);
   int min_ix = 0, min_iy = 0, max_ix = 0, max_iy = 0;
   ASSERT_TRUE(full.KnownBounds(min_ix, min_iy, max_ix, max_iy));
-  long full_visits = 0, thin_visits = 0, known_full = 0, known_both = 0;
+  long full_visits = 0, thin_visits = 0, known_full = 0, known_both = 0, occupied_differs = 0;
   for (int iy = min_iy; iy <= max_iy; ++iy) {
     for (int ix = min_ix; ix <= max_ix; ++ix) {
       const Cell& a = full.At(ix, iy);
@@ -137,12 +138,20 @@ TEST(ThinnedRegistration, VisitsTheSameCellsAboutOnceAndKeepsEveryHit) {
       if (a.visits > 0) {
         ++known_full;
         if (b.visits > 0) ++known_both;
+        if (a.IsOccupied() != b.IsOccupied()) ++occupied_differs;
       }
     }
   }
   EXPECT_GT(static_cast<double>(known_both), 0.995 * static_cast<double>(known_full))
       << known_both << " of " << known_full;
-  EXPECT_LT(thin_visits * 5, full_visits * 2) << "thin " << thin_visits << " full " << full_visits;
+  // A thinned ray's 4-connected traversal visits |Δx| + |Δy| cells where the full
+  // registration's Bresenham line visits max(|Δx|, |Δy|): ≈ 1.27 / 0.90 = 1.41× over all
+  // directions, with the weights making up for the untraced rays.
+  const double ratio = static_cast<double>(thin_visits) / static_cast<double>(full_visits);
+  EXPECT_GT(ratio, 1.2) << "thin " << thin_visits << " full " << full_visits;
+  EXPECT_LT(ratio, 1.6) << "thin " << thin_visits << " full " << full_visits;
+  EXPECT_LT(static_cast<double>(occupied_differs), 0.01 * static_cast<double>(known_full))
+      << occupied_differs << " of " << known_full;
 }
 
 }  // namespace
