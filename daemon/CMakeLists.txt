@@ -17,12 +17,12 @@ doa_library(NAME doa_daemon
           inputs.cc lidar_reader.cc odometry_reader.cc
           slam_worker.cc daemon.cc command_line.cc
           liveview/liveview_config.cc record/record_config.cc record/record_setup.cc
-  DEPS PkgConfig::TOMLPLUSPLUS spdlog::spdlog ZLIB::ZLIB doa::nn_factor_source doa::m10p_io
-       doa::m10p_serial doa::can_odom_io doa::liveview doa::daemon_record
+  DEPS PkgConfig::TOMLPLUSPLUS spdlog::spdlog ZLIB::ZLIB doa::command_line doa::nn_factor_source
+       doa::m10p_io doa::m10p_serial doa::can_odom_io doa::liveview doa::daemon_record
   PUBLIC_DEPS doa::daemon_base doa::slam doa::slam_toml doa::m10p doa::can_odom)
 
 doa_executable(NAME doa-slamd SOURCES main.cc DEPS doa::daemon)
 target_compile_definitions(doa-slamd PRIVATE DOA_VERSION="${PROJECT_VERSION}")
-doa_executable(NAME doa-slamctl SOURCES slamctl_main.cc DEPS doa::daemon_base)
+doa_executable(NAME doa-slamctl SOURCES slamctl_main.cc DEPS doa::daemon_base doa::command_line)
 
 install(TARGETS doa-slamd doa-slamctl RUNTIME DESTINATION bin COMPONENT daemon)

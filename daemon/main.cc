@@ -7,30 +7,27 @@
 
 int main(int argc, char** argv) {
   using doa::daemon::CommandLine;
-  auto line = doa::daemon::ParseCommandLine(argc, argv);
-  if (!line.ok()) {
-    std::fprintf(stderr, "doa-slamd: %s\n(doa-slamd --help lists the options)\n",
-                 line.error().message.c_str());
-    return doa::daemon::kExitFailure;
-  }
-  switch (line->action) {
-    case CommandLine::Action::kHelp:
-      std::fputs(doa::daemon::Usage().c_str(), stdout);
-      return 0;
+  CommandLine line;
+  if (std::optional<int> code = doa::daemon::ParseCommandLine(argc, argv, line)) return *code;
+  switch (line.action) {
     case CommandLine::Action::kVersion:
       std::printf("doa-slamd %s\n", DOA_VERSION);
       return 0;
     case CommandLine::Action::kCheckConfig: {
-      auto config = doa::daemon::LoadConfig(line->config_path);
+      auto config = doa::daemon::LoadConfig(line.config_path);
       if (!config.ok()) {
         std::fprintf(stderr, "%s\n", config.error().message.c_str());
         return doa::daemon::kExitFailure;
       }
-      std::printf("%s: ok\n", line->config_path.c_str());
+      std::printf("%s: ok\n", line.config_path.c_str());
       return 0;
     }
     case CommandLine::Action::kRun:
       break;
   }
-  return doa::daemon::RunDaemon(line->run);
+  if (doa::Status s = doa::daemon::LoadRunConfig(line); !s.ok()) {
+    std::fprintf(stderr, "doa-slamd: %s\n", s.error().message.c_str());
+    return doa::daemon::kExitFailure;
+  }
+  return doa::daemon::RunDaemon(line.run);
 }

@@ -7,4 +7,4 @@ doa_library(NAME doa_board_budgets
           filter_budget.cc replay_input.cc
   DEPS doa::sim doa::slam doa::slam_toml
   PUBLIC_DEPS doa::nn doa::m10p doa::common)
-doa_executable(NAME doa-board-budgets SOURCES budgets_main.cc DEPS doa_board_budgets)
+doa_executable(NAME doa-board-budgets SOURCES budgets_main.cc DEPS doa_board_budgets doa::command_line)

@@ -7,12 +7,7 @@
 //   the M10P parser + assembler per revolution,
 // as a Markdown table with the targets and the estimated time on a 1.5 GHz A72.
 // Natively (no icount) the same binary reports nanoseconds of this machine instead.
-//
-// Usage: doa-board-budgets --replay DIR [--weights FILE.doaw] [--calls N] [--updates N]
-//                          [--unit instructions|ns] [--config doa-slamd.toml]
-//                          [--linear-update-m X] [--angular-update-rad X]
-//                          [--beams config|every]   (every: GMapping's every beam, to compare)
-#include <charconv>
+// `doa-board-budgets --help` lists the options.
 #include <cstdio>
 #include <optional>
 #include <random>
@@ -25,6 +20,7 @@
 #include "bench/board/instruction_clock.h"
 #include "bench/board/parser_budget.h"
 #include "bench/board/replay_input.h"
+#include "common/command_line.h"
 #include "nn/engine/normalize.h"
 #include "nn/weights/network_file.h"
 
@@ -40,22 +36,10 @@ struct Args {
   doa::board::FilterOverrides overrides;
 };
 
-// A whole-string number, or nullopt (so "--calls 2x" is an error, not 2).
-template <class T>
-std::optional<T> ParseNumber(const std::string& text) {
-  T value{};
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc{} || end != text.data() + text.size()) return std::nullopt;
-  return value;
-}
-
-int Usage(const char* why) {
-  std::fprintf(stderr,
-               "doa-board-budgets: %s\nusage: doa-board-budgets --replay DIR [--weights FILE] "
-               "[--calls N] [--updates N] [--unit instructions|ns] [--config FILE] "
-               "[--linear-update-m X] [--angular-update-rad X] [--beams config|every]\n",
-               why);
-  return 2;
+// A failure of the tool itself (the guest harness reads this line).
+int Fail(const std::string& error) {
+  std::printf("DOA-BOARD budgets result=fail error=\"%s\"\n", error.c_str());
+  return 1;
 }
 
 }  // namespace
@@ -63,35 +47,38 @@ int Usage(const char* why) {
 int main(int argc, char** argv) {
   using namespace doa;
   Args args;
-  for (int i = 1; i < argc; i += 2) {
-    const std::string key = argv[i];
-    if (i + 1 >= argc) return Usage(("missing value for " + key).c_str());
-    const std::string value = argv[i + 1];
-    if (key == "--replay") {
-      args.replay_dir = value;
-    } else if (key == "--weights") {
-      args.weights_path = value;
-    } else if (key == "--config") {
-      args.config_path = value;
-    } else if (key == "--unit" && (value == "instructions" || value == "ns")) {
-      args.unit = value;
-    } else if (key == "--calls" || key == "--updates") {
-      const auto n = ParseNumber<std::size_t>(value);
-      if (!n || *n == 0) return Usage((key + " needs a positive integer, got " + value).c_str());
-      (key == "--calls" ? args.calls : args.updates) = *n;
-    } else if (key == "--linear-update-m" || key == "--angular-update-rad") {
-      const auto x = ParseNumber<double>(value);
-      if (!x || *x < 0) return Usage((key + " needs a number >= 0, got " + value).c_str());
-      (key == "--linear-update-m" ? args.overrides.linear_update_m
-                                  : args.overrides.angular_update_rad) = *x;
-    } else if (key == "--beams" && (value == "config" || value == "every")) {
-      args.overrides.every_beam = value == "every";
-    } else {
-      return Usage(("unknown argument " + key + " " + value).c_str());
-    }
-  }
-  if (args.replay_dir.empty()) return Usage("--replay DIR is required");
-  if (args.calls < 10) return Usage("--calls must be at least 10");
+  CLI::App app{
+      "The per-call cost of the real-time pieces (DOA inference, one filter update, the "
+      "M10P parser) on the robot's CPU: instructions in the emulated Cortex-A72 under "
+      "qemu -icount shift=0, or ns of this machine natively (tests/board/README.md).",
+      "doa-board-budgets"};
+  app.add_option("--replay", args.replay_dir, "a replay folder (docs/replay-format.md)")
+      ->required();
+  app.add_option("--weights", args.weights_path, "the network's .doaw (default: random weights)");
+  app.add_option("--calls", args.calls, "inference inputs measured (at least 10)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--updates", args.updates, "filter updates measured")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--unit", args.unit, "instructions (under -icount) or ns")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"instructions", "ns"}));
+  app.add_option("--config", args.config_path,
+                 "doa-slamd's TOML: the [slam] tables the robot runs (default: FilterConfig's)");
+  app.add_option("--linear-update-m", args.overrides.linear_update_m,
+                 "the filter's linear update threshold, m (default: the configuration's)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--angular-update-rad", args.overrides.angular_update_rad,
+                 "the filter's angular update threshold, rad (default: the configuration's)")
+      ->check(CLI::NonNegativeNumber);
+  std::string beams = "config";
+  app.add_option("--beams", beams, "config: the configuration's beam selection; every: GMapping's")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"config", "every"}));
+  if (std::optional<int> code = cli::Parse(app, argc, argv)) return *code;
+  if (args.calls < 10) return cli::UsageError(app, "--calls must be at least 10");
+  args.overrides.every_beam = beams == "every";
 
   // 1. Is the clock an instruction counter? Only then are the numbers instructions.
   const board::InstructionClockCheck check = board::CheckInstructionClock(1'000'000, 9);
@@ -110,8 +97,7 @@ int main(int argc, char** argv) {
       return 1;
     }
   } else if (args.unit == "instructions") {
-    std::printf("DOA-BOARD budgets result=fail error=\"instruction counting needs aarch64\"\n");
-    return 1;
+    return Fail("instruction counting needs aarch64");
   }
   const std::int64_t overhead = check.read_overhead;
   std::vector<board::BudgetRow> rows;
@@ -124,10 +110,7 @@ int main(int argc, char** argv) {
   std::string weights_note = "random weights (seed 42)";
   if (!args.weights_path.empty()) {
     auto loaded = nn::ReadNetworkFile(args.weights_path);
-    if (!loaded.ok()) {
-      std::printf("DOA-BOARD budgets result=fail error=\"%s\"\n", loaded.error().message.c_str());
-      return 1;
-    }
+    if (!loaded.ok()) return Fail(loaded.error().message);
     weights = std::move(loaded.value());
     weights_note = args.weights_path;
   } else {
@@ -137,24 +120,14 @@ int main(int argc, char** argv) {
   for (board::BudgetRow& row : board::MeasureInference(*weights, inputs, overhead, &error)) {
     rows.push_back(std::move(row));
   }
-  if (!error.empty()) {
-    std::printf("DOA-BOARD budgets result=fail error=\"%s\"\n", error.c_str());
-    return 1;
-  }
+  if (!error.empty()) return Fail(error);
 
   // 3. Filter updates and 4. the parser, on the replay's real byte stream.
   auto lidar = board::LoadReplayLidar(args.replay_dir);
-  if (!lidar.ok()) {
-    std::printf("DOA-BOARD budgets result=fail error=\"%s\"\n", lidar.error().message.c_str());
-    return 1;
-  }
+  if (!lidar.ok()) return Fail(lidar.error().message);
   auto filter_rows = board::MeasureFilterUpdates(args.replay_dir, args.config_path, args.overrides,
                                                  args.updates, overhead);
-  if (!filter_rows.ok()) {
-    std::printf("DOA-BOARD budgets result=fail error=\"%s\"\n",
-                filter_rows.error().message.c_str());
-    return 1;
-  }
+  if (!filter_rows.ok()) return Fail(filter_rows.error().message);
   for (board::BudgetRow& row : filter_rows.value()) rows.push_back(std::move(row));
   rows.push_back(board::MeasureParserPerRevolution(*lidar, overhead));
 

@@ -4,9 +4,9 @@
 // of N: the difference in executed instructions divided by the difference in N is the cost of
 // one inference on aarch64 (nn/README.md, "Instruction count").
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 
+#include "common/command_line.h"
 #include "common/source_paths.h"
 #include "nn/engine/fixed_engine.h"
 #include "nn/engine/float_engine.h"
@@ -15,13 +15,19 @@
 
 int main(int argc, char** argv) {
   using namespace doa::nn;
-  if (argc != 3) {
-    std::fprintf(stderr,
-                 "usage: doa-nn-instruction-probe float|float-reference|fixed|fixed-reference N\n");
-    return 2;
-  }
-  const std::string engine = argv[1];
-  const int n = std::atoi(argv[2]);
+  std::string engine;
+  int n = 0;
+  CLI::App app{
+      "Runs N per-update inferences (encode the current token, attend over the cached "
+      "previous one) on the golden weights: under qemu-aarch64 -singlestep -d "
+      "exec,nochain, two values of N give the cost of one inference (nn/README.md, "
+      "\"Instruction count\").",
+      "doa-nn-instruction-probe"};
+  app.add_option("ENGINE", engine, "the engine and its kernels")
+      ->required()
+      ->check(CLI::IsMember({"float", "float-reference", "fixed", "fixed-reference"}));
+  app.add_option("N", n, "inferences")->required()->check(CLI::NonNegativeNumber);
+  if (std::optional<int> code = doa::cli::Parse(app, argc, argv)) return *code;
   auto weights =
       ReadNetworkFile(std::string(doa::SourceDirectory()) + "/tests/nn/data/golden.doaw");
   if (!weights) {

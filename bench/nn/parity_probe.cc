@@ -15,11 +15,11 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "common/command_line.h"
 #include "nn/engine/calibrate.h"
 #include "nn/engine/fixed_engine.h"
 #include "nn/engine/float_engine.h"
@@ -322,13 +322,13 @@ int Run(const std::string& weights_path, const std::string& states_path) {
 int main(int argc, char** argv) {
   std::string weights;
   std::string states;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (std::strcmp(argv[i], "--weights") == 0) weights = argv[i + 1];
-    if (std::strcmp(argv[i], "--states") == 0) states = argv[i + 1];
-  }
-  if (weights.empty() || states.empty() || argc != 5) {
-    std::fprintf(stderr, "usage: doa-nn-parity-probe --weights FILE.doaw --states FILE\n");
-    return 2;
-  }
+  CLI::App app{
+      "Where the fixed-point engine's error on a comes from, on recorded states: per "
+      "activation its scale and range, and max |da| with one source of error at a time.",
+      "doa-nn-parity-probe"};
+  app.add_option("--weights", weights, "the network (.doaw)")->required();
+  app.add_option("--states", states, "recorded states (a training run's final/states.bin)")
+      ->required();
+  if (std::optional<int> code = doa::cli::Parse(app, argc, argv)) return *code;
   return doa::nn::Run(weights, states);
 }

@@ -4,22 +4,27 @@
 // the cross build): the difference in instructions divided by the difference in N is the cost
 // of one update (slam/README.md, "Instruction count").
 #include <cstdio>
-#include <cstdlib>
-#include <string_view>
+#include <string>
 
 #include "bench/slam/m10p_scene.h"
+#include "common/command_line.h"
 
 int main(int argc, char** argv) {
   using namespace doa::slam;
-  const std::string_view beams = argc == 3 ? argv[1] : "";
-  const int n = argc == 3 ? std::atoi(argv[2]) : -1;
+  std::string beams;
+  int n = 0;
   constexpr int kWarmup = 20;
-  if ((beams != "every" && beams != "selection") || n < 0 || n > 300) {
-    std::fprintf(stderr,
-                 "usage: doa-slam-update-probe every|selection N   (0 <= N <= 300; every: "
-                 "GMapping's every beam, selection: the operating point's)\n");
-    return 2;
-  }
+  CLI::App app{
+      "Warms a 30-particle filter up on the M10P-like scene, then runs N updates: under "
+      "an instruction counter, two values of N give the cost of one update "
+      "(slam/README.md, \"Instruction count\").",
+      "doa-slam-update-probe"};
+  app.add_option("BEAMS", beams,
+                 "every: GMapping's every beam; selection: the operating point's beam selection")
+      ->required()
+      ->check(CLI::IsMember({"every", "selection"}));
+  app.add_option("N", n, "updates after the warm-up")->required()->check(CLI::Range(0, 300));
+  if (std::optional<int> code = doa::cli::Parse(app, argc, argv)) return *code;
   const bench::Scene scene = bench::MakeScene(kWarmup + n);
   ParticleFilter filter(bench::M10pConfig(beams == "selection"), 42);
   double checksum = 0.0;

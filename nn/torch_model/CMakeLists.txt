@@ -5,4 +5,4 @@ endif()
 # Two TUs include libtorch's headers (slow to compile on this machine); the rest does not.
 doa_library(NAME doa_torch_model SOURCES doa_torch_model.cc golden.cc
   PUBLIC_DEPS doa::nn ${TORCH_LIBRARIES})
-doa_executable(NAME doa-nn-golden SOURCES golden_main.cc DEPS doa::torch_model)
+doa_executable(NAME doa-nn-golden SOURCES golden_main.cc DEPS doa::torch_model doa::command_line)

@@ -2,27 +2,23 @@
 //   doa-nn-golden [--seed N] [--cases N] [--out DIR]
 // The committed goldens in tests/nn/data are `doa-nn-golden --out tests/nn/data`.
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 
+#include "common/command_line.h"
 #include "nn/torch_model/golden.h"
 
 int main(int argc, char** argv) {
   doa::nn::GoldenOptions options;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    const bool has_value = i + 1 < argc;
-    if (arg == "--seed" && has_value) {
-      options.seed = std::strtoull(argv[++i], nullptr, 10);
-    } else if (arg == "--cases" && has_value) {
-      options.cases = std::atoi(argv[++i]);
-    } else if (arg == "--out" && has_value) {
-      options.output_dir = argv[++i];
-    } else {
-      std::fprintf(stderr, "usage: doa-nn-golden [--seed N] [--cases N] [--out DIR]\n");
-      return 2;
-    }
-  }
+  CLI::App app{
+      "Writes the network's golden weights and cases from the libtorch model "
+      "(tests/nn/data holds `doa-nn-golden --out tests/nn/data`).",
+      "doa-nn-golden"};
+  app.add_option("--seed", options.seed, "random seed of the weights and cases")
+      ->capture_default_str();
+  app.add_option("--cases", options.cases, "golden cases written to the text file")
+      ->capture_default_str();
+  app.add_option("--out", options.output_dir, "the folder to write")->capture_default_str();
+  if (std::optional<int> code = doa::cli::Parse(app, argc, argv)) return *code;
   if (const doa::Status status = doa::nn::GenerateGoldens(options); !status) {
     std::fprintf(stderr, "doa-nn-golden: %s\n", status.error().message.c_str());
     return 1;

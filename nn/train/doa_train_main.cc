@@ -18,6 +18,7 @@
 
 #include "common/atomic_file.h"
 #include "common/comma_list.h"
+#include "common/command_line.h"
 #include "nn/train/export.h"
 #include "nn/train/reward_check.h"
 #include "nn/train/separability_probe.h"
@@ -33,31 +34,6 @@ using doa::Status;
 int Fail(const std::string& message) {
   std::fprintf(stderr, "doa-train: %s\n", message.c_str());
   return 1;
-}
-
-std::vector<std::string> Args(int argc, char** argv) {
-  return std::vector<std::string>(argv + 2, argv + argc);
-}
-
-// --flag value pairs; an error names an unknown or valueless flag.
-Result<std::vector<std::pair<std::string, std::string>>> Pairs(
-    const std::vector<std::string>& args, const std::vector<std::string>& known) {
-  std::vector<std::pair<std::string, std::string>> out;
-  for (std::size_t i = 0; i < args.size(); i += 2) {
-    if (std::find(known.begin(), known.end(), args[i]) == known.end()) {
-      return doa::Error{"unknown option " + args[i]};
-    }
-    if (i + 1 >= args.size()) return doa::Error{args[i] + " needs a value"};
-    out.emplace_back(args[i], args[i + 1]);
-  }
-  return out;
-}
-
-// "0,0.5,0.9" → numbers; std::stod's exception reaches the caller's bad-value message.
-std::vector<double> NumberList(const std::string& text) {
-  std::vector<double> out;
-  for (const std::string& s : doa::SplitCommaList(text)) out.push_back(std::stod(s));
-  return out;
 }
 
 Result<std::string> ReadText(const std::string& path) {
@@ -86,23 +62,13 @@ int Export(const std::string& model_path, const std::string& states_path,
   return 0;
 }
 
-int TrainCommand(int argc, char** argv) {
-  auto command = doa::train::ParseTrainCommand(Args(argc, argv));
-  if (!command) {
-    std::fprintf(stderr, "doa-train train: %s\n\n%s", command.error().message.c_str(),
-                 doa::train::TrainUsage().c_str());
-    return 2;
-  }
-  if (command->help) {
-    std::fputs(doa::train::TrainUsage().c_str(), stdout);
-    return 0;
-  }
-  const doa::train::TrainConfig& config = command->config;
+int Train(const doa::train::TrainCommand& command) {
+  const doa::train::TrainConfig& config = command.config;
   std::filesystem::create_directories(config.run_dir);
   // The filter's operating point this run trains at: the shipped weights must have been trained
   // at the shipped config's (tests/nn/operating_point_test.cc). A resumed run must not change it.
   const std::string operating_point = "# The [slam] settings this run trained at (from " +
-                                      command->operating_point_path + ")\n" +
+                                      command.operating_point_path + ")\n" +
                                       doa::slam::FormatFilterConfigToml(config.environment.filter);
   const std::string operating_point_path = config.run_dir + "/operating-point.toml";
   if (config.resume && std::filesystem::exists(operating_point_path)) {
@@ -111,33 +77,25 @@ int TrainCommand(int argc, char** argv) {
     before << in.rdbuf();
     if (before.str() != operating_point) {
       return Fail(operating_point_path + ": the run was started at another operating point (" +
-                  command->operating_point_path + " changed since); start a new run");
+                  command.operating_point_path + " changed since); start a new run");
     }
   }
   for (const auto& [name, text] :
-       {std::pair{std::string("/config.toml"), doa::train::DescribeTrainConfig(*command)},
+       {std::pair{std::string("/config.toml"), doa::train::DescribeTrainConfig(command)},
         std::pair{std::string("/operating-point.toml"), operating_point}}) {
     if (Status s = doa::WriteFileAtomically(config.run_dir + name, text); !s.ok()) {
       return Fail(s.error().message);
     }
   }
   if (Status s = doa::train::Train(config); !s.ok()) return Fail(s.error().message);
-  if (!command->export_dir.empty()) {
+  if (!command.export_dir.empty()) {
     return Export(config.run_dir + "/final/model.pt", config.run_dir + "/final/states.bin",
-                  config.environment.normalization, command->export_dir);
+                  config.environment.normalization, command.export_dir);
   }
   return 0;
 }
 
-int ExportCommand(int argc, char** argv) {
-  auto pairs = Pairs(Args(argc, argv), {"--run-dir", "--out"});
-  if (!pairs) return Fail("export: " + pairs.error().message);
-  std::string run_dir, out_dir;
-  for (const auto& [flag, value] : *pairs) {
-    if (flag == "--run-dir") run_dir = value;
-    if (flag == "--out") out_dir = value;
-  }
-  if (run_dir.empty() || out_dir.empty()) return Fail("export: --run-dir and --out are required");
+int ExportRun(const std::string& run_dir, const std::string& out_dir) {
   // The normalisation the policy was trained with is the run's, not a flag that could disagree.
   auto config_text = ReadText(run_dir + "/config.toml");
   if (!config_text) return Fail("export: " + config_text.error().message);
@@ -147,17 +105,7 @@ int ExportCommand(int argc, char** argv) {
                 out_dir);
 }
 
-int ParityCommand(int argc, char** argv) {
-  auto pairs = Pairs(Args(argc, argv), {"--weights", "--states"});
-  if (!pairs) return Fail("parity: " + pairs.error().message);
-  std::string weights, states_path;
-  for (const auto& [flag, value] : *pairs) {
-    if (flag == "--weights") weights = value;
-    if (flag == "--states") states_path = value;
-  }
-  if (weights.empty() || states_path.empty()) {
-    return Fail("parity: --weights and --states are required");
-  }
+int Parity(const std::string& weights, const std::string& states_path) {
   torch::set_num_threads(1);
   auto states = doa::train::ReadRecordedStates(states_path);
   if (!states) return Fail(states.error().message);
@@ -167,45 +115,14 @@ int ParityCommand(int argc, char** argv) {
   return parity->ok ? 0 : 1;
 }
 
-int RewardCheckCommand(int argc, char** argv) {
+int RewardCheck(doa::train::RewardCheckOptions o, const std::string& reward_kind) {
   using namespace doa::train;
-  RewardCheckOptions o;
-  o.scenarios = {"train-warehouse", "train-corridor-40m", "train-corridor-bend"};
-  // Its own flags; every other one is a reward flag of `doa-train train` (parsed by that parser,
-  // so the check sees exactly the reward a training command would use).
-  const std::vector<std::string> own = {"--scenario", "--a", "--episodes", "--steps", "--seed"};
-  std::vector<std::string> own_args, reward_args = {"--run-dir", "-"};
-  const std::vector<std::string> args = Args(argc, argv);
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const bool is_own = std::find(own.begin(), own.end(), args[i]) != own.end();
-    std::vector<std::string>& into = is_own ? own_args : reward_args;
-    into.push_back(args[i]);
-    if (!IsTrainSwitch(args[i]) && i + 1 < args.size()) into.push_back(args[++i]);
-  }
-  auto reward_command = ParseTrainCommand(reward_args);
-  if (!reward_command) return Fail("reward-check: " + reward_command.error().message);
-  o.environment.reward = reward_command->config.environment.reward;
-  bool reward_given = false;
-  for (const std::string& a : reward_args) reward_given = reward_given || a == "--reward";
-  if (!reward_given) o.environment.reward.kind = RewardKind::kPrivileged;
-  auto pairs = Pairs(own_args, own);
-  if (!pairs) return Fail("reward-check: " + pairs.error().message);
-  try {
-    for (const auto& [flag, v] : *pairs) {
-      if (flag == "--scenario") {
-        o.scenarios = doa::SplitCommaList(v);
-      } else if (flag == "--a") {
-        o.actions = NumberList(v);
-      } else if (flag == "--episodes") {
-        o.episodes = std::stoi(v);
-      } else if (flag == "--steps") {
-        o.environment.episode_steps = std::stoi(v);
-      } else if (flag == "--seed") {
-        o.seed = std::stoull(v);
-      }
-    }
-  } catch (const std::exception&) {
-    return Fail("reward-check: a numeric option has a bad value");
+  // The reward a training command with the same flags would use; privileged unless --reward.
+  Result<RewardKind> kind = ParseRewardKind(reward_kind.empty() ? "privileged" : reward_kind);
+  if (!kind) return Fail("reward-check: --reward: " + kind.error().message);
+  o.environment.reward.kind = *kind;
+  if (Status s = ValidateRewardConfig(o.environment.reward); !s.ok()) {
+    return Fail("reward-check: " + s.error().message);
   }
   auto rows = RunRewardCheck(o);
   if (!rows) return Fail(rows.error().message);
@@ -213,77 +130,13 @@ int RewardCheckCommand(int argc, char** argv) {
   return 0;
 }
 
-constexpr const char* kProbeUsage =
-    "usage: doa-train probe [options]   fit the network to the simulator's degeneracy labels\n"
-    "  (a diagnostic of the input, not a way to train the agent; nn/train/README.md)\n"
-    "  --train-scenes A,B     fitted (even episodes) and held out (odd episodes); default\n"
-    "                         train-warehouse,train-corridor-40m,train-corridor-bend,\n"
-    "                         train-corridor-smooth-45m\n"
-    "  --test-scenes A,B      never fitted (default eval-corridor-featureless-60m,eval-office)\n"
-    "  --a X,Y                constant actions the episodes are driven with (default 0.1,0.5,0.9)\n"
-    "  --episodes N           per scene and action (default 2, at least 2)\n"
-    "  --steps N              updates per episode (default 200)\n"
-    "  --normalization NAME   fixed-scale|cloud-scale|minor-axis-scale (default fixed-scale)\n"
-    "  --input-scale X        as doa-train train\n"
-    "  --epochs N --lr X      the fit (default 40, 0.001; Adam, minibatches of 200)\n"
-    "  --init MODEL.pt        start from a run's model (all layers fitted)\n"
-    "  --init-frozen MODEL.pt start from a run's model, backbone frozen (what stage 2 can move)\n"
-    "  --seed S --workers N   (default 1, 2)\n";
-
-int ProbeCommand(int argc, char** argv) {
+int Probe(doa::train::ProbeOptions o, const std::string& normalization, bool input_scale_given) {
   using namespace doa::train;
-  ProbeOptions o;
-  o.environment.reward.kind = RewardKind::kPrivileged;
-  const std::vector<std::string> args = Args(argc, argv);
-  if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
-    std::fputs(kProbeUsage, stdout);
-    return 0;
-  }
-  auto pairs = Pairs(args, {"--train-scenes", "--test-scenes", "--a", "--episodes", "--steps",
-                            "--normalization", "--input-scale", "--epochs", "--lr", "--init",
-                            "--init-frozen", "--seed", "--workers"});
-  if (!pairs) return Fail("probe: " + pairs.error().message + "\n" + kProbeUsage);
-  bool input_scale_given = false;
-  try {
-    for (const auto& [flag, v] : *pairs) {
-      if (flag == "--train-scenes") {
-        o.train_scenes = doa::SplitCommaList(v);
-      } else if (flag == "--test-scenes") {
-        o.test_scenes = doa::SplitCommaList(v);
-      } else if (flag == "--a") {
-        o.actions = NumberList(v);
-      } else if (flag == "--episodes") {
-        o.episodes = std::stoi(v);
-      } else if (flag == "--steps") {
-        o.environment.episode_steps = std::stoi(v);
-      } else if (flag == "--normalization") {
-        auto id = doa::nn::ParseNormalizationName(v);
-        if (!id) return Fail("probe: --normalization: " + id.error().message);
-        o.environment.normalization.id = *id;
-      } else if (flag == "--input-scale") {
-        o.environment.normalization.scale_per_m = std::stof(v);
-        input_scale_given = true;
-      } else if (flag == "--epochs") {
-        o.epochs = std::stoi(v);
-      } else if (flag == "--lr") {
-        o.learning_rate = std::stod(v);
-      } else if (flag == "--init" || flag == "--init-frozen") {
-        o.init_model = v;
-        o.freeze_backbone = flag == "--init-frozen";
-      } else if (flag == "--seed") {
-        o.seed = std::stoull(v);
-      } else if (flag == "--workers") {
-        o.workers = std::stoi(v);
-      }
-    }
-  } catch (const std::exception&) {
-    return Fail("probe: a numeric option has a bad value");
-  }
+  auto id = doa::nn::ParseNormalizationName(normalization);
+  if (!id) return Fail("probe: --normalization: " + id.error().message);
+  o.environment.normalization.id = *id;
   if (!input_scale_given && o.environment.normalization.id != doa::nn::kFixedScaleNormalization) {
     o.environment.normalization.scale_per_m = doa::nn::kDefaultCloudScaleMaxPerM;
-  }
-  for (double a : o.actions) {
-    if (!(a >= 0.0 && a <= 1.0)) return Fail("probe: --a values must be in [0, 1]");
   }
   if (Status s = doa::nn::ValidateNormalization(o.environment.normalization); !s.ok()) {
     return Fail("probe: " + s.error().message);
@@ -297,20 +150,133 @@ int ProbeCommand(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string command = argc > 1 ? argv[1] : "";
-  if (command == "train") return TrainCommand(argc, argv);
-  if (command == "export") return ExportCommand(argc, argv);
-  if (command == "parity") return ParityCommand(argc, argv);
-  if (command == "reward-check") return RewardCheckCommand(argc, argv);
-  if (command == "probe") return ProbeCommand(argc, argv);
-  std::fputs(
-      "usage: doa-train train --run-dir DIR [options]     (doa-train train --help)\n"
-      "       doa-train export --run-dir DIR --out DIR\n"
-      "       doa-train parity --weights FILE.doaw --states FILE\n"
-      "       doa-train reward-check [--scenario A,B] [--a 0,0.5,0.9] [--episodes N] [--steps N]\n"
-      "                              [reward flags of doa-train train; default privileged]\n"
-      "       doa-train probe [--train-scenes A,B] [--test-scenes A,B] ...  (doa-train probe "
-      "--help)\n",
-      stderr);
-  return 2;
+  using namespace doa::train;
+  CLI::App app{
+      "Trains the DOA agent with PPO against the filter in the simulator and exports "
+      "the robot's weights files (nn/train/README.md).",
+      "doa-train"};
+  doa::cli::SetUsage(
+      app, {"doa-train train --run-dir DIR [--recipe FILE] [options]   (doa-train train --help)",
+            "doa-train export --run-dir DIR --out DIR",
+            "doa-train parity --weights FILE.doaw --states FILE",
+            "doa-train reward-check [--scenario A,B] [--a 0,0.5,0.9] [--episodes N] [--steps N] "
+            "[reward flags of doa-train train; default privileged]",
+            "doa-train probe [--train-scenes A,B] [--test-scenes A,B] ...   (doa-train probe "
+            "--help)"});
+  app.require_subcommand(1);
+
+  CLI::App* train = app.add_subcommand("train", "PPO training of the agent (the paper's method)");
+  const TrainFlags train_flags(*train);
+
+  std::string run_dir, out_dir;
+  CLI::App* export_run =
+      app.add_subcommand("export",
+                         "A run's final policy as .doaw + parity check (its normalisation from its "
+                         "config.toml)");
+  export_run->add_option("--run-dir", run_dir, "the run folder (doa-train train)")->required();
+  export_run->add_option("--out", out_dir, "where the .doaw files and parity.txt go")->required();
+
+  std::string weights, states;
+  CLI::App* parity =
+      app.add_subcommand("parity", "torch vs float vs fixed engine on recorded states");
+  parity->add_option("--weights", weights, "the network (.doaw)")->required();
+  parity->add_option("--states", states, "recorded states (a run's final/states.bin)")->required();
+
+  RewardCheckOptions check;
+  check.scenarios = {"train-warehouse", "train-corridor-40m", "train-corridor-bend"};
+  std::string check_scenes = "train-warehouse,train-corridor-40m,train-corridor-bend";
+  std::string check_reward;
+  CLI::App* reward_check =
+      app.add_subcommand("reward-check",
+                         "Does the reward carry information about a? The same episodes at constant "
+                         "actions, each term of the reward per action");
+  reward_check->add_option("--scenario", check_scenes, "comma-separated scenarios")
+      ->capture_default_str();
+  reward_check->add_option("--a", check.actions, "the constant actions, comma-separated")
+      ->delimiter(',')
+      ->check(CLI::Range(0.0, 1.0));
+  reward_check->add_option("--episodes", check.episodes, "per scenario")->capture_default_str();
+  reward_check->add_option("--steps", check.environment.episode_steps, "updates per episode")
+      ->capture_default_str();
+  reward_check->add_option("--seed", check.seed, "episode seed")->capture_default_str();
+  AddRewardOptions(*reward_check, check.environment.reward, check_reward);
+
+  ProbeOptions probe_options;
+  probe_options.environment.reward.kind = RewardKind::kPrivileged;
+  std::string train_scenes, test_scenes;
+  std::string normalization = "fixed-scale";
+  std::string init, init_frozen;
+  CLI::App* probe = app.add_subcommand(
+      "probe",
+      "Fits the network to the simulator's degeneracy labels: a diagnostic of the "
+      "input, not a way to train the agent (nn/train/README.md)");
+  probe->add_option("--train-scenes", train_scenes,
+                    "fitted (even episodes) and held out (odd episodes); default "
+                    "train-warehouse,train-corridor-40m,train-corridor-bend,"
+                    "train-corridor-smooth-45m");
+  probe->add_option("--test-scenes", test_scenes,
+                    "never fitted (default eval-corridor-featureless-60m,eval-office)");
+  probe
+      ->add_option("--a", probe_options.actions,
+                   "constant actions the episodes are driven with (default 0.1,0.5,0.9)")
+      ->delimiter(',')
+      ->check(CLI::Range(0.0, 1.0));
+  probe->add_option("--episodes", probe_options.episodes, "per scene and action (at least 2)")
+      ->capture_default_str();
+  probe->add_option("--steps", probe_options.environment.episode_steps, "updates per episode")
+      ->capture_default_str();
+  probe->add_option("--normalization", normalization, "fixed-scale|cloud-scale|minor-axis-scale")
+      ->capture_default_str();
+  CLI::Option* input_scale = probe->add_option(
+      "--input-scale", probe_options.environment.normalization.scale_per_m, "as doa-train train");
+  probe->add_option("--epochs", probe_options.epochs, "the fit's epochs (Adam, minibatches of 200)")
+      ->capture_default_str();
+  probe->add_option("--lr", probe_options.learning_rate, "the fit's learning rate")
+      ->capture_default_str();
+  CLI::Option* init_option =
+      probe->add_option("--init", init, "start from a run's model (all layers fitted)")
+          ->type_name("MODEL.pt");
+  probe
+      ->add_option("--init-frozen", init_frozen,
+                   "start from a run's model, backbone frozen (what stage 2 can move)")
+      ->type_name("MODEL.pt")
+      ->excludes(init_option);
+  probe->add_option("--seed", probe_options.seed, "random seed")->capture_default_str();
+  probe->add_option("--workers", probe_options.workers, "parallel environments")
+      ->capture_default_str();
+
+  // `doa-train train --recipe FILE`: the recipe's flags first, so that the command line's win.
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (!args.empty() && args[0] == "train") {
+    auto expanded = ExpandRecipes({args.begin() + 1, args.end()});
+    if (!expanded) return doa::cli::UsageError(*train, expanded.error().message);
+    args.resize(1);
+    args.insert(args.end(), expanded->begin(), expanded->end());
+  }
+  if (std::optional<int> code = doa::cli::Parse(app, args)) return *code;
+
+  return doa::cli::RunGiven({{train,
+                              [&] {
+                                Result<TrainCommand> command = train_flags.Finish();
+                                if (!command)
+                                  return doa::cli::UsageError(*train, command.error().message);
+                                return Train(*command);
+                              }},
+                             {export_run, [&] { return ExportRun(run_dir, out_dir); }},
+                             {parity, [&] { return Parity(weights, states); }},
+                             {reward_check,
+                              [&] {
+                                check.scenarios = doa::SplitCommaList(check_scenes);
+                                return RewardCheck(check, check_reward);
+                              }},
+                             {probe, [&] {
+                                if (!train_scenes.empty())
+                                  probe_options.train_scenes = doa::SplitCommaList(train_scenes);
+                                if (!test_scenes.empty())
+                                  probe_options.test_scenes = doa::SplitCommaList(test_scenes);
+                                probe_options.init_model = init_frozen.empty() ? init : init_frozen;
+                                probe_options.freeze_backbone = !init_frozen.empty();
+                                return Probe(probe_options, normalization,
+                                             input_scale->count() > 0);
+                              }}});
 }

@@ -13,91 +13,7 @@
 #include "slam/operating_point.h"
 
 namespace doa::train {
-
-std::string TrainUsage() {
-  return R"(usage: doa-train train --run-dir DIR [--recipe FILE] [options]
-  --recipe FILE            every option below as `key = value` lines of a TOML file (the key is
-                           the flag without "--": seed = 1, regret-log = true, stage1-scenes =
-                           ["a", "b"]); flags on the command line override it. make train uses
-                           nn/train/shipped-recipe.toml
-  --config FILE            the filter's operating point: the [slam] tables of this file
-                           (default: config/doa-slamd.toml, what the robot runs)
-  --run-dir DIR            episodes.csv, updates.csv, reward-curve.png, checkpoint/, final/,
-                           config.toml (the options), operating-point.toml (the [slam] tables)
-  --resume                 continue from DIR/checkpoint (same options)
-  --export DIR             export the final policy to DIR (.doaw + parity check)
-  --seed S                 run seed (default 1)
-  --workers N              parallel environments (default 2)
-  --ablation E1..E6        E1 policy+critic+transfer (default), E2 no transfer,
-                           E3 no critic, E4 no critic and no transfer,
-                           E5 transfer with backbone and neck frozen, E6 separate critic
-  --stage1-episodes N      feature-rich stage (default 300)
-  --stage2-episodes N      corridor stage (default 700; the paper: 1000 in all)
-  --stage1-scenes A,B      default train-warehouse
-  --stage2-lr X            Adam learning rate of stage 2 (default: --lr's)
-  --stage2-scenes A,B      default train-corridor-40m,train-corridor-bend,train-corridor-40m,
-                           train-warehouse (cycled)
-  --episodes-per-iteration N  episodes per PPO batch (default 4)
-  --steps N                time steps per episode (default 200)
-  --reward paper|privileged   eq. (15) alone, or with the ground-truth gain (default paper)
-  --action-cost X          privileged: cost per unit of a (default 0.05)
-  --beta-gain X            privileged: weight of the ground-truth gain (default 1)
-  --gain-scale M           privileged: tanh scale of the error gain, m (default 0.01)
-  --gain-deadzone M        privileged: error gains below M earn nothing, larger ones are
-                           shrunk by M (default 0)
-  --gain-when-degenerate   privileged: the gain (and the regret) count only on updates the
-                           simulator labels degenerate (neutral elsewhere; default: every update)
-  --cost-when-not-degenerate   privileged: the action cost counts only on updates the simulator
-                           labels not degenerate (default: every update)
-  --beta-error X           privileged: weight of exp(-e / error-scale), e the cloud's absolute
-                           ground-truth error (default 0: off; meant with --gae-lambda)
-  --error-scale M          privileged: error at which that term falls to 1/e, m (default 1)
-  --beta-regret X          privileged: weight of -tanh(rho / regret-scale), rho the kept cloud's
-                           error minus the better of p_u's and p_z's (default 0: off)
-  --regret-scale M         privileged: tanh scale of that regret, m (default 0.01)
-  --regret-log             privileged: the regret is -ln(1 + max(rho, 0) / regret-scale) instead
-                           of the tanh (its pull on a does not fade toward a = 1)
-  --sigma-unit M           length unit of sigma_x^2 + sigma_y^2 in eq. (15) (default 0.1)
-  --lr X --gamma X --clip X --epochs N --minibatch N --gae-lambda X   PPO (0.002 0.98 0.2 5 200 0)
-  --target-kl X            stop a batch's epochs once a minibatch's approximate KL passes
-                           1.5 X (default 0: off, every epoch runs)
-  --logit-bound X          soft wall: the loss gains mean(relu(|mu| - X)^2) on the policy's
-                           mean logit (default 0: off; 4.6 is a in [0.01, 0.99])
-  --advantage-groups batch|scene|label   advantages normalised over the whole batch (default),
-                           per scenario, or per simulator label (degenerate or not)
-  --sigma-start X --sigma-end X   exploration sigma on the logit per stage (default 1.0 0.2)
-  --normalization fixed-scale|cloud-scale|minor-axis-scale   network input normalisation
-                           (nn/engine/normalize.h; default fixed-scale)
-  --input-scale X          network input per metre: the scale (fixed-scale, default 10) or the
-                           largest scale (cloud-scale, minor-axis-scale: default 1000)
-  --checkpoint-every N     iterations between checkpoints (default 5)
-  --max-iterations N       stop with a checkpoint after N iterations (resume later)
-  --quiet                  no progress lines
-)";
-}
-
 namespace {
-
-template <class T>
-Status ParseNumber(const std::string& flag, const std::string& text, T& out) {
-  if constexpr (std::is_floating_point_v<T>) {
-    try {
-      std::size_t used = 0;
-      const double v = std::stod(text, &used);
-      if (used != text.size() || !std::isfinite(v)) throw std::invalid_argument(text);
-      out = static_cast<T>(v);
-    } catch (const std::exception&) {
-      return Error{fmt::format("{}: not a number: '{}'", flag, text)};
-    }
-  } else {
-    const char* end = text.data() + text.size();
-    auto [ptr, ec] = std::from_chars(text.data(), end, out);
-    if (ec != std::errc() || ptr != end) {
-      return Error{fmt::format("{}: not an integer: '{}'", flag, text)};
-    }
-  }
-  return Status::Ok();
-}
 
 std::string Join(const std::vector<std::string>& items) {
   std::string out;
@@ -105,227 +21,203 @@ std::string Join(const std::vector<std::string>& items) {
   return "[" + out + "]";
 }
 
+// A number of a run's config.toml (DescribeTrainConfig wrote it with fmt).
+Status ParseConfigNumber(const std::string& key, const std::string& text, float& out) {
+  double value = 0.0;
+  const char* end = text.data() + text.size();
+  const auto [stop, error] = std::from_chars(text.data(), end, value);
+  if (error != std::errc() || stop != end || !std::isfinite(value)) {
+    return Error{fmt::format("{}: not a number: '{}'", key, text)};
+  }
+  out = static_cast<float>(value);
+  return Status::Ok();
+}
+
+std::string CommaJoin(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& s : items) out += (out.empty() ? "" : ",") + s;
+  return out;
+}
+
 }  // namespace
 
-bool IsTrainSwitch(const std::string& flag) {
-  // Keep in step with the value-less branches at the top of ParseTrainCommand's loop.
-  for (const char* name : {"--help", "-h", "--resume", "--quiet", "--gain-when-degenerate",
-                           "--cost-when-not-degenerate", "--regret-log"}) {
-    if (flag == name) return true;
-  }
-  return false;
+void AddRewardOptions(CLI::App& app, RewardConfig& r, std::string& kind) {
+  app.add_option("--reward", kind,
+                 "paper: eq. (15) alone; privileged: with the ground-truth gain (default paper)")
+      ->type_name("paper|privileged");
+  app.add_option("--action-cost", r.action_cost, "privileged: cost per unit of a")
+      ->capture_default_str();
+  app.add_option("--beta-gain", r.beta_gain, "privileged: weight of the ground-truth gain")
+      ->capture_default_str();
+  app.add_option("--gain-scale", r.gain_scale_m, "privileged: tanh scale of the error gain, m")
+      ->capture_default_str();
+  app.add_option("--gain-deadzone", r.gain_deadzone_m,
+                 "privileged: error gains below M earn nothing, larger ones are shrunk by M, m")
+      ->capture_default_str();
+  app.add_flag("--gain-when-degenerate", r.gain_only_when_degenerate,
+               "privileged: the gain (and the regret) count only on updates the simulator labels "
+               "degenerate (neutral elsewhere; default: every update)");
+  app.add_flag("--cost-when-not-degenerate", r.cost_only_when_not_degenerate,
+               "privileged: the action cost counts only on updates the simulator labels not "
+               "degenerate (default: every update)");
+  app.add_option("--beta-error", r.beta_error,
+                 "privileged: weight of exp(-e / error-scale), e the cloud's absolute "
+                 "ground-truth error (0: off; meant with --gae-lambda)")
+      ->capture_default_str();
+  app.add_option("--error-scale", r.error_scale_m,
+                 "privileged: error at which that term falls to 1/e, m")
+      ->capture_default_str();
+  app.add_option("--beta-regret", r.beta_regret,
+                 "privileged: weight of -tanh(rho / regret-scale), rho the kept cloud's error "
+                 "minus the better of p_u's and p_z's (0: off)")
+      ->capture_default_str();
+  app.add_option("--regret-scale", r.regret_scale_m, "privileged: tanh scale of that regret, m")
+      ->capture_default_str();
+  app.add_flag("--regret-log", r.regret_log,
+               "privileged: the regret is -ln(1 + max(rho, 0) / regret-scale) instead of the "
+               "tanh (its pull on a does not fade toward a = 1)");
+  app.add_option("--sigma-unit", r.sigma_unit_m,
+                 "length unit of sigma_x^2 + sigma_y^2 in eq. (15), m")
+      ->capture_default_str();
 }
 
-Result<std::vector<std::string>> RecipeFlags(const std::string& toml_text,
-                                             const std::string& source) {
-  toml::table table;
-  try {
-    table = toml::parse(toml_text, source);
-  } catch (const toml::parse_error& err) {
-    return Error{fmt::format("{}:{}: {}", source, err.source().begin.line, err.description())};
-  }
-  std::vector<std::string> flags;
-  for (const auto& [key, node] : table) {
-    const std::string flag = "--" + std::string(key.str());
-    if (flag == "--recipe" || flag == "--run-dir" || flag == "--resume") {
-      return Error{fmt::format("{}: {} belongs on the command line, not in a recipe", source,
-                               std::string(key.str()))};
-    }
-    if (const auto b = node.value_exact<bool>()) {
-      if (!IsTrainSwitch(flag)) {
-        return Error{
-            fmt::format("{}: {} takes a value, not true/false", source, std::string(key.str()))};
-      }
-      if (*b) flags.push_back(flag);
-      continue;
-    }
-    if (IsTrainSwitch(flag)) {
-      return Error{
-          fmt::format("{}: {} is a switch: write true or false", source, std::string(key.str()))};
-    }
-    std::string value;
-    if (const toml::array* list = node.as_array()) {
-      for (const toml::node& item : *list) {
-        const auto text = item.value_exact<std::string>();
-        if (!text)
-          return Error{fmt::format("{}: {} must list strings", source, std::string(key.str()))};
-        value += (value.empty() ? "" : ",") + *text;
-      }
-    } else if (const auto text = node.value_exact<std::string>()) {
-      value = *text;
-    } else if (const auto i = node.value_exact<std::int64_t>()) {
-      value = std::to_string(*i);
-    } else if (const auto d = node.value_exact<double>()) {
-      value = fmt::format("{}", *d);
-    } else {
-      return Error{
-          fmt::format("{}: {} has a value of an unsupported type", source, std::string(key.str()))};
-    }
-    flags.push_back(flag);
-    flags.push_back(value);
-  }
-  return flags;
-}
-
-Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& command_line) {
-  // A recipe's flags come first so that the command line overrides them.
-  std::vector<std::string> args;
-  for (std::size_t i = 0; i < command_line.size(); ++i) {
-    if (command_line[i] != "--recipe") continue;
-    if (i + 1 >= command_line.size()) return Error{"--recipe needs a value"};
-    const std::string& path = command_line[i + 1];
-    std::ifstream in(path);
-    if (!in) return Error{fmt::format("--recipe: {}: cannot open", path)};
-    std::stringstream text;
-    text << in.rdbuf();
-    Result<std::vector<std::string>> flags = RecipeFlags(text.str(), path);
-    if (!flags) return flags.error();
-    args.insert(args.end(), flags->begin(), flags->end());
-  }
-  for (std::size_t i = 0; i < command_line.size(); ++i) {
-    if (command_line[i] == "--recipe") {
-      ++i;
-      continue;
-    }
-    args.push_back(command_line[i]);
-  }
-  TrainCommand c;
-  TrainConfig& t = c.config;
-  bool input_scale_given = false;
+// What the options write before Finish() turns it into a command.
+struct TrainFlags::Values {
+  TrainCommand command;
+  std::string config_path;
+  std::string reward_kind;
+  std::string advantage_groups;
+  std::string normalization;
   int stage1 = 300;
   int stage2 = 700;
-  std::vector<std::string> scenes1 = {"train-warehouse"};
-  std::vector<std::string> scenes2 = TransferStages(0, 0)[1].scenarios;
+  std::string scenes1 = "train-warehouse";
+  std::string scenes2 = CommaJoin(TransferStages(0, 0)[1].scenarios);
   double stage2_lr = 0.0;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& flag = args[i];
-    if (flag == "--help" || flag == "-h") {
-      c.help = true;
-      return c;
-    }
-    if (flag == "--resume") {
-      t.resume = true;
-      continue;
-    }
-    if (flag == "--quiet") {
-      t.quiet = true;
-      continue;
-    }
-    if (flag == "--gain-when-degenerate") {
-      t.environment.reward.gain_only_when_degenerate = true;
-      continue;
-    }
-    if (flag == "--cost-when-not-degenerate") {
-      t.environment.reward.cost_only_when_not_degenerate = true;
-      continue;
-    }
-    if (flag == "--regret-log") {
-      t.environment.reward.regret_log = true;
-      continue;
-    }
-    if (i + 1 >= args.size()) return Error{fmt::format("{} needs a value (or is unknown)", flag)};
-    const std::string& v = args[++i];
-    Status s = Status::Ok();
-    if (flag == "--run-dir")
-      t.run_dir = v;
-    else if (flag == "--config") {
-      Result<slam::FilterConfig> filter = slam::LoadOperatingPoint(v);
-      if (!filter) return Error{"--config: " + filter.error().message};
-      t.environment.filter = *filter;
-      c.operating_point_path = v;
-    } else if (flag == "--export")
-      c.export_dir = v;
-    else if (flag == "--seed")
-      s = ParseNumber(flag, v, t.seed);
-    else if (flag == "--workers")
-      s = ParseNumber(flag, v, t.workers);
-    else if (flag == "--ablation")
-      c.ablation = v;
-    else if (flag == "--stage1-episodes")
-      s = ParseNumber(flag, v, stage1);
-    else if (flag == "--stage2-episodes")
-      s = ParseNumber(flag, v, stage2);
-    else if (flag == "--stage1-scenes")
-      scenes1 = doa::SplitCommaList(v);
-    else if (flag == "--stage2-lr")
-      s = ParseNumber(flag, v, stage2_lr);
-    else if (flag == "--stage2-scenes")
-      scenes2 = doa::SplitCommaList(v);
-    else if (flag == "--episodes-per-iteration")
-      s = ParseNumber(flag, v, t.episodes_per_iteration);
-    else if (flag == "--steps")
-      s = ParseNumber(flag, v, t.environment.episode_steps);
-    else if (flag == "--reward") {
-      Result<RewardKind> kind = ParseRewardKind(v);
-      if (!kind) return Error{"--reward: " + kind.error().message};
-      t.environment.reward.kind = *kind;
-    } else if (flag == "--action-cost")
-      s = ParseNumber(flag, v, t.environment.reward.action_cost);
-    else if (flag == "--beta-gain")
-      s = ParseNumber(flag, v, t.environment.reward.beta_gain);
-    else if (flag == "--gain-scale")
-      s = ParseNumber(flag, v, t.environment.reward.gain_scale_m);
-    else if (flag == "--gain-deadzone")
-      s = ParseNumber(flag, v, t.environment.reward.gain_deadzone_m);
-    else if (flag == "--beta-error")
-      s = ParseNumber(flag, v, t.environment.reward.beta_error);
-    else if (flag == "--error-scale")
-      s = ParseNumber(flag, v, t.environment.reward.error_scale_m);
-    else if (flag == "--beta-regret")
-      s = ParseNumber(flag, v, t.environment.reward.beta_regret);
-    else if (flag == "--regret-scale")
-      s = ParseNumber(flag, v, t.environment.reward.regret_scale_m);
-    else if (flag == "--sigma-unit")
-      s = ParseNumber(flag, v, t.environment.reward.sigma_unit_m);
-    else if (flag == "--lr")
-      s = ParseNumber(flag, v, t.ppo.learning_rate);
-    else if (flag == "--gamma")
-      s = ParseNumber(flag, v, t.ppo.gamma);
-    else if (flag == "--clip")
-      s = ParseNumber(flag, v, t.ppo.clip);
-    else if (flag == "--epochs")
-      s = ParseNumber(flag, v, t.ppo.epochs);
-    else if (flag == "--minibatch")
-      s = ParseNumber(flag, v, t.ppo.minibatch);
-    else if (flag == "--gae-lambda")
-      s = ParseNumber(flag, v, t.ppo.gae_lambda);
-    else if (flag == "--target-kl")
-      s = ParseNumber(flag, v, t.ppo.target_kl);
-    else if (flag == "--logit-bound")
-      s = ParseNumber(flag, v, t.ppo.logit_bound);
-    else if (flag == "--advantage-groups") {
-      if (!ParseAdvantageGroups(v, t.ppo.advantage_groups)) {
-        return Error{
-            fmt::format("--advantage-groups: expected batch, scene or label, got '{}'", v)};
-      }
-    } else if (flag == "--sigma-start")
-      s = ParseNumber(flag, v, t.exploration.sigma_start);
-    else if (flag == "--sigma-end")
-      s = ParseNumber(flag, v, t.exploration.sigma_end);
-    else if (flag == "--input-scale") {
-      s = ParseNumber(flag, v, t.environment.normalization.scale_per_m);
-      input_scale_given = true;
-    } else if (flag == "--normalization") {
-      Result<std::uint32_t> id = nn::ParseNormalizationName(v);
-      if (!id) return Error{"--normalization: " + id.error().message};
-      t.environment.normalization.id = *id;
-    } else if (flag == "--checkpoint-every")
-      s = ParseNumber(flag, v, t.checkpoint_every);
-    else if (flag == "--max-iterations")
-      s = ParseNumber(flag, v, t.max_iterations);
-    else
-      return Error{fmt::format("unknown option {}", flag)};
-    if (!s.ok()) return s.error();
+  std::string recipe;  // expanded before parsing (ExpandRecipes): listed here for --help
+  CLI::Option* config = nullptr;
+  CLI::Option* input_scale = nullptr;
+};
+
+TrainFlags::TrainFlags(CLI::App& app) : values_(std::make_unique<Values>()) {
+  Values& v = *values_;
+  TrainConfig& t = v.command.config;
+  app.add_option("--recipe", v.recipe,
+                 "every option below as `key = value` lines of a TOML file (the key "
+                 "is the flag without \"--\": seed = 1, regret-log = true, "
+                 "stage1-scenes = [\"a\", \"b\"]); flags on the command line "
+                 "override it. make train uses nn/train/shipped-recipe.toml")
+      ->type_name("FILE");
+  v.config = app.add_option("--config", v.config_path,
+                            "the filter's operating point: the [slam] tables of this file "
+                            "(default: config/doa-slamd.toml, what the robot runs)")
+                 ->type_name("FILE");
+  app.add_option("--run-dir", t.run_dir,
+                 "episodes.csv, updates.csv, reward-curve.png, checkpoint/, final/, config.toml "
+                 "(the options), operating-point.toml (the [slam] tables)")
+      ->required()
+      ->type_name("DIR");
+  app.add_flag("--resume", t.resume, "continue from DIR/checkpoint (same options)");
+  app.add_option("--export", v.command.export_dir,
+                 "export the final policy to DIR (.doaw + parity check)")
+      ->type_name("DIR");
+  app.add_option("--seed", t.seed, "run seed")->capture_default_str();
+  app.add_option("--workers", t.workers, "parallel environments")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  app.add_option("--ablation", v.command.ablation,
+                 "E1 policy+critic+transfer, E2 no transfer, E3 no critic, E4 no critic and no "
+                 "transfer, E5 transfer with backbone and neck frozen, E6 separate critic")
+      ->capture_default_str();
+  app.add_option("--stage1-episodes", v.stage1, "feature-rich stage")->capture_default_str();
+  app.add_option("--stage2-episodes", v.stage2, "corridor stage (the paper: 1000 in all)")
+      ->capture_default_str();
+  app.add_option("--stage1-scenes", v.scenes1, "comma-separated scenes of stage 1")
+      ->capture_default_str();
+  app.add_option("--stage2-lr", v.stage2_lr, "Adam learning rate of stage 2 (default: --lr's)");
+  app.add_option("--stage2-scenes", v.scenes2, "comma-separated scenes of stage 2 (cycled)")
+      ->capture_default_str();
+  app.add_option("--episodes-per-iteration", t.episodes_per_iteration, "episodes per PPO batch")
+      ->capture_default_str();
+  app.add_option("--steps", t.environment.episode_steps, "time steps per episode")
+      ->capture_default_str();
+  AddRewardOptions(app, t.environment.reward, v.reward_kind);
+  app.add_option("--lr", t.ppo.learning_rate, "PPO: Adam learning rate")->capture_default_str();
+  app.add_option("--gamma", t.ppo.gamma, "PPO: discount")->capture_default_str();
+  app.add_option("--clip", t.ppo.clip, "PPO: ratio clip")->capture_default_str();
+  app.add_option("--epochs", t.ppo.epochs, "PPO: epochs per batch")->capture_default_str();
+  app.add_option("--minibatch", t.ppo.minibatch, "PPO: minibatch size")->capture_default_str();
+  app.add_option("--gae-lambda", t.ppo.gae_lambda, "PPO: GAE lambda (0: one-step TD)")
+      ->capture_default_str();
+  app.add_option("--target-kl", t.ppo.target_kl,
+                 "stop a batch's epochs once a minibatch's approximate KL passes 1.5 X (0: off, "
+                 "every epoch runs)")
+      ->capture_default_str();
+  app.add_option("--logit-bound", t.ppo.logit_bound,
+                 "soft wall: the loss gains mean(relu(|mu| - X)^2) on the policy's mean logit "
+                 "(0: off; 4.6 is a in [0.01, 0.99])")
+      ->capture_default_str();
+  app.add_option("--advantage-groups", v.advantage_groups,
+                 "advantages normalised over the whole batch (default), per scenario, or per "
+                 "simulator label (degenerate or not)")
+      ->type_name("batch|scene|label");
+  app.add_option("--sigma-start", t.exploration.sigma_start,
+                 "exploration sigma on the logit at the start of a stage")
+      ->capture_default_str();
+  app.add_option("--sigma-end", t.exploration.sigma_end,
+                 "exploration sigma on the logit at the end of a stage")
+      ->capture_default_str();
+  app.add_option("--normalization", v.normalization,
+                 "network input normalisation (nn/engine/normalize.h; default fixed-scale)")
+      ->type_name("fixed-scale|cloud-scale|minor-axis-scale");
+  v.input_scale = app.add_option("--input-scale", t.environment.normalization.scale_per_m,
+                                 "network input per metre: the scale (fixed-scale, default 10) "
+                                 "or the largest scale (cloud-scale, minor-axis-scale: default "
+                                 "1000)");
+  app.add_option("--checkpoint-every", t.checkpoint_every, "iterations between checkpoints")
+      ->capture_default_str();
+  app.add_option("--max-iterations", t.max_iterations,
+                 "stop with a checkpoint after N iterations (resume later; 0: no limit)")
+      ->capture_default_str();
+  app.add_flag("--quiet", t.quiet, "no progress lines");
+}
+
+TrainFlags::~TrainFlags() = default;
+
+Result<TrainCommand> TrainFlags::Finish() const {
+  const Values& v = *values_;
+  TrainCommand c = v.command;
+  TrainConfig& t = c.config;
+  if (v.config->count() > 0) {
+    Result<slam::FilterConfig> filter = slam::LoadOperatingPoint(v.config_path);
+    if (!filter) return Error{"--config: " + filter.error().message};
+    t.environment.filter = *filter;
+    c.operating_point_path = v.config_path;
   }
-  if (t.run_dir.empty()) return Error{"--run-dir is required"};
-  if (!input_scale_given && (t.environment.normalization.id == nn::kCloudScaleNormalization ||
-                             t.environment.normalization.id == nn::kMinorAxisScaleNormalization)) {
+  if (!v.reward_kind.empty()) {
+    Result<RewardKind> kind = ParseRewardKind(v.reward_kind);
+    if (!kind) return Error{"--reward: " + kind.error().message};
+    t.environment.reward.kind = *kind;
+  }
+  if (!v.advantage_groups.empty() &&
+      !ParseAdvantageGroups(v.advantage_groups, t.ppo.advantage_groups)) {
+    return Error{fmt::format("--advantage-groups: expected batch, scene or label, got '{}'",
+                             v.advantage_groups)};
+  }
+  if (!v.normalization.empty()) {
+    Result<std::uint32_t> id = nn::ParseNormalizationName(v.normalization);
+    if (!id) return Error{"--normalization: " + id.error().message};
+    t.environment.normalization.id = *id;
+  }
+  if (v.input_scale->count() == 0 &&
+      (t.environment.normalization.id == nn::kCloudScaleNormalization ||
+       t.environment.normalization.id == nn::kMinorAxisScaleNormalization)) {
     t.environment.normalization.scale_per_m = nn::kDefaultCloudScaleMaxPerM;
   }
   if (Status s = nn::ValidateNormalization(t.environment.normalization); !s.ok()) {
     return Error{"--normalization/--input-scale: " + s.error().message};
   }
-  if (t.workers < 1 || t.workers > 64) return Error{"--workers must be in 1..64"};
+  const int stage1 = v.stage1;
+  const int stage2 = v.stage2;
   if (stage1 < 0 || stage2 < 0) return Error{"stage episodes must be >= 0"};
   if (t.ppo.epochs < 1 || t.ppo.minibatch < 1)
     return Error{"--epochs and --minibatch must be >= 1"};
@@ -344,10 +236,10 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& command_l
   if (Status s = ValidateRewardConfig(t.environment.reward); !s.ok()) return s.error();
 
   std::vector<StageConfig> stages = TransferStages(stage1, stage2);
-  stages[0].scenarios = scenes1;
-  stages[1].scenarios = scenes2;
-  if (!(stage2_lr >= 0.0)) return Error{"--stage2-lr must be > 0 (or 0: --lr's)"};
-  stages[1].learning_rate = stage2_lr;
+  stages[0].scenarios = SplitCommaList(v.scenes1);
+  stages[1].scenarios = SplitCommaList(v.scenes2);
+  if (!(v.stage2_lr >= 0.0)) return Error{"--stage2-lr must be > 0 (or 0: --lr's)"};
+  stages[1].learning_rate = v.stage2_lr;
   // Ablations (paper Fig. 4 / Table III): E1 policy + critic + transfer learning.
   if (c.ablation == "E1") {
   } else if (c.ablation == "E2") {  // policy + critic, trained directly in the corridor stage
@@ -377,6 +269,96 @@ Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& command_l
   return c;
 }
 
+Result<std::vector<std::string>> RecipeFlags(const std::string& toml_text,
+                                             const std::string& source) {
+  toml::table table;
+  try {
+    table = toml::parse(toml_text, source);
+  } catch (const toml::parse_error& err) {
+    return Error{fmt::format("{}:{}: {}", source, err.source().begin.line, err.description())};
+  }
+  // Which keys are switches: the train command's flags that take no value.
+  CLI::App app;
+  const TrainFlags flags(app);
+  const auto is_switch = [&app](const std::string& flag) {
+    const CLI::Option* option = app.get_option_no_throw(flag);
+    return option != nullptr && option->get_expected_max() == 0;
+  };
+  std::vector<std::string> out;
+  for (const auto& [key, node] : table) {
+    const std::string name(key.str());
+    const std::string flag = "--" + name;
+    if (flag == "--recipe" || flag == "--run-dir" || flag == "--resume") {
+      return Error{
+          fmt::format("{}: {} belongs on the command line, not in a recipe", source, name)};
+    }
+    if (const auto b = node.value_exact<bool>()) {
+      if (!is_switch(flag)) {
+        return Error{fmt::format("{}: {} takes a value, not true/false", source, name)};
+      }
+      if (*b) out.push_back(flag);
+      continue;
+    }
+    if (is_switch(flag)) {
+      return Error{fmt::format("{}: {} is a switch: write true or false", source, name)};
+    }
+    std::string value;
+    if (const toml::array* list = node.as_array()) {
+      for (const toml::node& item : *list) {
+        const auto text = item.value_exact<std::string>();
+        if (!text) return Error{fmt::format("{}: {} must list strings", source, name)};
+        value += (value.empty() ? "" : ",") + *text;
+      }
+    } else if (const auto text = node.value_exact<std::string>()) {
+      value = *text;
+    } else if (const auto i = node.value_exact<std::int64_t>()) {
+      value = std::to_string(*i);
+    } else if (const auto d = node.value_exact<double>()) {
+      value = fmt::format("{}", *d);
+    } else {
+      return Error{fmt::format("{}: {} has a value of an unsupported type", source, name)};
+    }
+    out.push_back(flag);
+    out.push_back(value);
+  }
+  return out;
+}
+
+Result<std::vector<std::string>> ExpandRecipes(const std::vector<std::string>& args) {
+  std::vector<std::string> recipes;
+  std::vector<std::string> rest;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    std::string path;
+    if (args[i] == "--recipe") {
+      if (i + 1 >= args.size()) return Error{"--recipe needs a value"};
+      path = args[++i];
+    } else if (args[i].starts_with("--recipe=")) {
+      path = args[i].substr(std::string_view("--recipe=").size());
+    } else {
+      rest.push_back(args[i]);
+      continue;
+    }
+    std::ifstream in(path);
+    if (!in) return Error{fmt::format("--recipe: {}: cannot open", path)};
+    std::stringstream text;
+    text << in.rdbuf();
+    Result<std::vector<std::string>> flags = RecipeFlags(text.str(), path);
+    if (!flags) return flags.error();
+    recipes.insert(recipes.end(), flags->begin(), flags->end());
+  }
+  recipes.insert(recipes.end(), rest.begin(), rest.end());
+  return recipes;
+}
+
+Result<TrainCommand> ParseTrainCommand(const std::vector<std::string>& args) {
+  Result<std::vector<std::string>> expanded = ExpandRecipes(args);
+  if (!expanded) return expanded.error();
+  CLI::App app{"", "doa-train train"};
+  const TrainFlags flags(app);
+  if (std::optional<std::string> error = cli::TryParse(app, *expanded)) return Error{*error};
+  return flags.Finish();
+}
+
 Result<nn::InputNormalization> NormalizationFromRunConfig(const std::string& config_toml) {
   nn::InputNormalization normalization;
   std::size_t begin = 0;
@@ -398,7 +380,8 @@ Result<nn::InputNormalization> NormalizationFromRunConfig(const std::string& con
       if (!id) return Error{"config.toml: " + id.error().message};
       normalization.id = *id;
     } else if (key == "input_scale_per_m") {
-      if (Status s = ParseNumber("input_scale_per_m", value, normalization.scale_per_m); !s.ok()) {
+      if (Status s = ParseConfigNumber("input_scale_per_m", value, normalization.scale_per_m);
+          !s.ok()) {
         return Error{"config.toml: " + s.error().message};
       }
     }

@@ -6,7 +6,7 @@
 // --rpe-delta, 1 m by default).
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
+#include <memory>
 #include <string>
 #include <utility>
 
@@ -18,21 +18,12 @@
 namespace doa::eval {
 namespace {
 
-constexpr const char* kUsage =
-    "usage: doa-eval ate --traj FILE.tum --gt FILE.tum [options]\n"
-    "  --traj FILE        estimated trajectory (TUM)\n"
-    "  --gt FILE          ground truth (TUM), e.g. a replay folder's gt.tum\n"
-    "  --max-dt S         nearest-sample tolerance when the ground truth cannot be interpolated\n"
-    "                     (default 0.02)\n"
-    "  --max-gap S        interpolate between ground-truth samples at most S apart (default 0.1)\n"
-    "  --rpe-delta M      RPE distance along the ground-truth path (default 1.0)\n"
-    "  --errors-out CSV   per-pose errors: t, ground truth, shared-start and aligned estimates\n";
-
-bool ParseNumber(const char* text, double& out) {
-  char* end = nullptr;
-  out = std::strtod(text, &end);
-  return end != text && *end == '\0' && out > 0.0;
-}
+struct AteArgs {
+  std::string traj_path;
+  std::string gt_path;
+  std::string errors_path;
+  AteOptions options;
+};
 
 std::string ErrorsCsv(const AteResult& r) {
   std::string csv =
@@ -53,62 +44,20 @@ std::string ErrorsCsv(const AteResult& r) {
   return csv;
 }
 
-}  // namespace
-
-int RunAte(int argc, char** argv) {
-  std::string traj_path, gt_path, errors_path;
-  AteOptions options;
-  for (int i = 0; i < argc; ++i) {
-    const std::string flag = argv[i];
-    if (flag == "--help" || flag == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    if (i + 1 >= argc) {
-      std::fprintf(stderr, "doa-eval ate: %s needs a value\n%s", flag.c_str(), kUsage);
-      return 2;
-    }
-    const char* value = argv[++i];
-    bool ok = true;
-    if (flag == "--traj") {
-      traj_path = value;
-    } else if (flag == "--gt") {
-      gt_path = value;
-    } else if (flag == "--errors-out") {
-      errors_path = value;
-    } else if (flag == "--max-dt") {
-      ok = ParseNumber(value, options.max_dt_s);
-    } else if (flag == "--max-gap") {
-      ok = ParseNumber(value, options.max_interpolation_gap_s);
-    } else if (flag == "--rpe-delta") {
-      ok = ParseNumber(value, options.rpe_delta_m);
-    } else {
-      std::fprintf(stderr, "doa-eval ate: unknown option %s\n%s", flag.c_str(), kUsage);
-      return 2;
-    }
-    if (!ok) {
-      std::fprintf(stderr, "doa-eval ate: %s must be a positive number, got '%s'\n", flag.c_str(),
-                   value);
-      return 2;
-    }
-  }
-  if (traj_path.empty() || gt_path.empty()) {
-    std::fprintf(stderr, "doa-eval ate: --traj and --gt are required\n%s", kUsage);
-    return 2;
-  }
-  auto traj = ReadTumFile(traj_path);
+int RunAte(const AteArgs& args) {
+  auto traj = ReadTumFile(args.traj_path);
   if (!traj) {
     std::fprintf(stderr, "doa-eval ate: %s\n", traj.error().message.c_str());
     return 1;
   }
-  auto gt = ReadTumFile(gt_path);
+  auto gt = ReadTumFile(args.gt_path);
   if (!gt) {
     std::fprintf(stderr, "doa-eval ate: %s\n", gt.error().message.c_str());
     return 1;
   }
-  auto result = EvaluateAte(*traj, *gt, options);
+  auto result = EvaluateAte(*traj, *gt, args.options);
   if (!result) {
-    std::fprintf(stderr, "doa-eval ate: %s: %s\n", traj_path.c_str(),
+    std::fprintf(stderr, "doa-eval ate: %s: %s\n", args.traj_path.c_str(),
                  result.error().message.c_str());
     return 1;
   }
@@ -122,9 +71,9 @@ int RunAte(int argc, char** argv) {
                 s.max_x_m, s.max_y_m);
   }
   std::printf("rpe over %.2f m: rmse %.4f m, mean %.4f m, max %.4f m (%zu pairs)\n",
-              options.rpe_delta_m, r.rpe_rmse_m, r.rpe_mean_m, r.rpe_max_m, r.rpe_pairs);
-  if (!errors_path.empty()) {
-    if (Status s = WriteFileAtomically(errors_path, ErrorsCsv(r)); !s) {
+              args.options.rpe_delta_m, r.rpe_rmse_m, r.rpe_mean_m, r.rpe_max_m, r.rpe_pairs);
+  if (!args.errors_path.empty()) {
+    if (Status s = WriteFileAtomically(args.errors_path, ErrorsCsv(r)); !s) {
       std::fprintf(stderr, "doa-eval ate: %s\n", s.error().message.c_str());
       return 1;
     }
@@ -133,6 +82,33 @@ int RunAte(int argc, char** argv) {
               r.shared_start.rmse_m, r.aligned.rmse_m, r.shared_start.max_x_m,
               r.shared_start.max_y_m, r.rpe_rmse_m);
   return 0;
+}
+
+}  // namespace
+
+cli::Subcommand AddAte(CLI::App& doa_eval) {
+  auto args = std::make_shared<AteArgs>();
+  CLI::App* app = doa_eval.add_subcommand(
+      "ate",
+      "Absolute trajectory error (shared start and SE(2)-aligned) and RPE against ground truth.");
+  app->add_option("--traj", args->traj_path, "estimated trajectory (TUM)")->required();
+  app->add_option("--gt", args->gt_path, "ground truth (TUM), e.g. a replay folder's gt.tum")
+      ->required();
+  app->add_option("--max-dt", args->options.max_dt_s,
+                  "nearest-sample tolerance when the ground truth cannot be interpolated, s")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app->add_option("--max-gap", args->options.max_interpolation_gap_s,
+                  "interpolate between ground-truth samples at most this far apart, s")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app->add_option("--rpe-delta", args->options.rpe_delta_m,
+                  "RPE distance along the ground-truth path, m")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app->add_option("--errors-out", args->errors_path,
+                  "per-pose errors (CSV): t, ground truth, shared-start and aligned estimates");
+  return {app, [args] { return RunAte(*args); }};
 }
 
 }  // namespace doa::eval

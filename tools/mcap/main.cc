@@ -4,22 +4,14 @@
 //   doa-mcap convert DIR OUT.mcap    a replay folder (docs/replay-format.md) as a recording
 //       [--compression zstd|none]
 #include <cstdio>
-#include <cstring>
 #include <map>
 #include <string>
 
+#include "common/command_line.h"
 #include "mcap/folder_to_mcap.h"
 #include "mcap/mcap_reader.h"
 
 namespace {
-
-int Usage(std::FILE* out) {
-  std::fputs(
-      "usage: doa-mcap info FILE.mcap\n"
-      "       doa-mcap convert DIR OUT.mcap [--compression zstd|none]\n",
-      out);
-  return out == stdout ? 0 : 2;
-}
 
 int Info(const std::string& path) {
   auto reader = doa::mcap::McapReader::Open(path);
@@ -77,24 +69,10 @@ int Info(const std::string& path) {
   return 0;
 }
 
-int Convert(int argc, char** argv) {
-  if (argc < 4) return Usage(stderr);
+int Convert(const std::string& folder, const std::string& out, const std::string& compression) {
   doa::mcap::WriterOptions options;
-  for (int i = 4; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--compression") == 0 && i + 1 < argc) {
-      const std::string value = argv[++i];
-      if (value == "none") {
-        options.compression = doa::mcap::Compression::kNone;
-      } else if (value != "zstd") {
-        std::fprintf(stderr, "doa-mcap: --compression must be zstd or none\n");
-        return 2;
-      }
-    } else {
-      std::fprintf(stderr, "doa-mcap: unknown option '%s'\n", argv[i]);
-      return 2;
-    }
-  }
-  auto summary = doa::mcap::ConvertReplayFolder(argv[2], argv[3], options);
+  if (compression == "none") options.compression = doa::mcap::Compression::kNone;
+  auto summary = doa::mcap::ConvertReplayFolder(folder, out, options);
   if (!summary.ok()) {
     std::fprintf(stderr, "doa-mcap: %s\n", summary.error().message.c_str());
     return 1;
@@ -104,17 +82,32 @@ int Convert(int argc, char** argv) {
       static_cast<unsigned long long>(summary->lidar_messages),
       static_cast<unsigned long long>(summary->can_messages),
       static_cast<unsigned long long>(summary->ground_truth_messages),
-      static_cast<unsigned long long>(summary->file_bytes), argv[3]);
+      static_cast<unsigned long long>(summary->file_bytes), out.c_str());
   return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) return Usage(stderr);
-  const std::string command = argv[1];
-  if (command == "--help" || command == "-h") return Usage(stdout);
-  if (command == "info" && argc == 3) return Info(argv[2]);
-  if (command == "convert") return Convert(argc, argv);
-  return Usage(stderr);
+  CLI::App app{"Looks at and makes doa-slam recordings (mcap/README.md).", "doa-mcap"};
+  app.require_subcommand(1);
+  std::string file;
+  CLI::App* info = app.add_subcommand(
+      "info",
+      "Channels, message counts and time span, chunks, CRCs checked, and whether the file was "
+      "closed (exit 1 on a corrupt file).");
+  info->add_option("FILE", file, "the recording (.mcap)")->required();
+  std::string folder;
+  std::string out;
+  std::string compression = "zstd";
+  CLI::App* convert =
+      app.add_subcommand("convert", "A replay folder (docs/replay-format.md) as a recording.");
+  convert->add_option("DIR", folder, "the replay folder")->required();
+  convert->add_option("OUT", out, "the recording to write (.mcap)")->required();
+  convert->add_option("--compression", compression, "chunk compression")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"zstd", "none"}));
+  if (std::optional<int> code = doa::cli::Parse(app, argc, argv)) return *code;
+  return doa::cli::RunGiven({{info, [&] { return Info(file); }},
+                             {convert, [&] { return Convert(folder, out, compression); }}});
 }

@@ -63,17 +63,8 @@ int Fail(const std::string& message) {
 
 int main(int argc, char** argv) {
   using namespace doa;
-  auto parsed = offline::ParseOptions(argc, argv);
-  if (!parsed.ok()) {
-    std::fprintf(stderr, "doa-offline: %s\n\n%s", parsed.error().message.c_str(),
-                 offline::Usage().c_str());
-    return 2;
-  }
-  offline::Options& opt = parsed.value();
-  if (opt.help) {
-    std::fputs(offline::Usage().c_str(), stdout);
-    return 0;
-  }
+  offline::Options opt;
+  if (std::optional<int> code = offline::ParseOptions(argc, argv, opt)) return *code;
 
   auto sources = offline::DegeneracySources();
   auto entry = slam::FindDegeneracySource(sources, opt.doa);

@@ -2,12 +2,13 @@
 
 #include <fmt/format.h>
 
-#include <charconv>
-#include <cmath>
 #include <filesystem>
-#include <optional>
-#include <string_view>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
 
+#include "common/command_line.h"
 #include "nn/factor_source/network_source.h"
 #include "slam/filter_config_toml.h"
 #include "slam/fusion.h"
@@ -15,193 +16,159 @@
 #include "tools/offline/replay_folder_reader.h"
 
 namespace doa::offline {
-
-std::string Usage() {
-  return R"(usage: doa-offline --log FILE|DIR --out DIR [options]
-  --log FILE|DIR        CARMEN log (.clf or .clf.gz), or a replay folder (read through the drivers)
-  --out DIR             writes trajectory.tum, factor.csv, map.pgm, map.yaml, map.png
-  --config FILE         TOML file with [slam] settings (slam/README.md); flags override it
-                        (default: the robot's operating point, config/doa-slamd.toml)
-  --particles N         number of particles (default 30)
-  --seed S              random seed (default 42)
-  --doa NAME            degeneracy source: off|constant|hessian|oracle|network (default off)
-  --labels FILE         labels.csv for --doa oracle (default: DIR/labels.csv of a replay folder)
-  --weights FILE        weights file for --doa network
-  --engine float|fixed  inference engine of --doa network (default float)
-  --hessian-threshold X threshold of the hessian rule (default 0.7)
-  --oracle-factor X     a applied by the oracle on degenerate labels (default 0.9)
-  --constant-factor X   a of --doa constant, on every update (default 1)
-  --fusion MODE         centroid (eq. 12) | covariance (covariance-weighted form) | directional
-  --linear-update M     linear travel between updates, m (default 1.0)
-  --angular-update RAD  angular travel between updates, rad (default 0.5)
-  --temporal-update S   also update after S seconds (default -1: off)
-  --max-range M         sensor range limit, m (default: scan max - 0.01)
-  --max-urange M        range used for mapping and matching, m (default: max range)
-  --no-return-clears B  true: no-return beams clear free space up to the usable range
-  --workers N           extra threads for per-particle matching (default 0)
-  --max-scans N         stop after N scans
-  --no-map              do not write the map files
-  --cloud-stats         also write clouds.csv: size and shape of every update's particle clouds
-  --trace-updates       also write updates.csv: per update and particle p_u, p_z, kept pose, weight
-  --quiet               no progress display
-)";
-}
-
 namespace {
 
-Status ParseDouble(std::string_view flag, std::string_view text, double& out) {
-  const char* end = text.data() + text.size();
-  auto [ptr, ec] = std::from_chars(text.data(), end, out);
-  if (ec != std::errc() || ptr != end || !std::isfinite(out)) {
-    return Error{fmt::format("{}: not a number: '{}'", flag, text)};
-  }
-  return Status::Ok();
-}
+// The flags that override one [slam] setting: applied once the configuration file is loaded.
+class FilterFlags {
+ public:
+  explicit FilterFlags(CLI::App& app) : app_(app) {}
 
-template <class T>
-Status ParseInteger(std::string_view flag, std::string_view text, T& out) {
-  const char* end = text.data() + text.size();
-  auto [ptr, ec] = std::from_chars(text.data(), end, out);
-  if (ec != std::errc() || ptr != end) {
-    return Error{fmt::format("{}: not a non-negative integer: '{}'", flag, text)};
+  template <class T>
+  CLI::Option* Add(const std::string& name, T slam::FilterConfig::*field, const std::string& help) {
+    auto value = std::make_shared<T>();
+    CLI::Option* option = app_.add_option(name, *value, help);
+    overrides_.push_back([option, value, field](slam::FilterConfig& filter) {
+      if (option->count() > 0) filter.*field = *value;
+    });
+    return option;
+  }
+  // A flag whose text the caller turns into the setting.
+  CLI::Option* AddText(const std::string& name, const std::string& help,
+                       std::function<void(const std::string&, slam::FilterConfig&)> apply) {
+    auto value = std::make_shared<std::string>();
+    CLI::Option* option = app_.add_option(name, *value, help);
+    overrides_.push_back([option, value, apply](slam::FilterConfig& filter) {
+      if (option->count() > 0) apply(*value, filter);
+    });
+    return option;
+  }
+
+  void ApplyTo(slam::FilterConfig& filter) const {
+    for (const auto& override_flag : overrides_) override_flag(filter);
+  }
+
+ private:
+  CLI::App& app_;
+  std::vector<std::function<void(slam::FilterConfig&)>> overrides_;
+};
+
+// A replay folder (docs/replay-format.md) is read through the drivers (replay_folder_reader.h);
+// a folder with only log.clf falls back to its CARMEN export. Its labels.csv is the oracle's
+// default.
+Status ResolveLogFolder(Options& o) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(o.log_path, ec)) return Status::Ok();
+  const std::string folder = o.log_path;
+  if (!IsReplayFolder(folder)) o.log_path = folder + "/log.clf";
+  if (!IsReplayFolder(folder) && !std::filesystem::exists(o.log_path, ec)) {
+    return Error{fmt::format("{}: a replay folder needs log.clf (docs/replay-format.md)", folder)};
+  }
+  if (o.source_options.labels_path.empty() && std::filesystem::exists(folder + "/labels.csv", ec)) {
+    o.source_options.labels_path = folder + "/labels.csv";
   }
   return Status::Ok();
 }
 
 }  // namespace
 
-Result<Options> ParseOptions(int argc, char** argv) {
-  Options o;
-  std::vector<std::string_view> args(argv + 1, argv + argc);
-  // The config file first, so that flags override it; without --config, the robot's operating
-  // point (config/doa-slamd.toml, slam/operating_point.h).
-  bool config_given = false;
-  for (const std::string_view a : args) config_given = config_given || a == "--config";
-  if (!config_given) {
-    if (Status s = slam::LoadFilterConfigFile(slam::ShippedConfigPath(), o.filter); !s.ok()) {
-      return s.error();
+std::optional<int> ParseOptions(int argc, char** argv, Options& o) {
+  CLI::App app{
+      "Runs the particle filter over a recorded log (CARMEN .clf/.clf.gz, a replay "
+      "folder read through the drivers, or a recording FILE.mcap) and writes "
+      "trajectory.tum, factor.csv and map.pgm/.yaml/.png (slam/README.md). The last "
+      "line is the machine-readable summary.",
+      "doa-offline"};
+  app.add_option("--log", o.log_path,
+                 "CARMEN log (.clf or .clf.gz), a replay folder (read through the drivers) or a "
+                 "recording (.mcap)")
+      ->required()
+      ->type_name("FILE|DIR");
+  app.add_option("--out", o.out_dir,
+                 "writes trajectory.tum, factor.csv, map.pgm, map.yaml, map.png")
+      ->required()
+      ->type_name("DIR");
+  std::vector<std::string> config_paths;  // each applied in turn (a second one adds to the first)
+  app.add_option("--config", config_paths,
+                 "TOML file with [slam] settings (slam/README.md); flags override it (default: "
+                 "the robot's operating point, config/doa-slamd.toml)")
+      ->allow_extra_args(false)
+      ->type_name("FILE");
+  FilterFlags filter(app);
+  filter.Add("--particles", &slam::FilterConfig::particles, "number of particles (default 30)");
+  app.add_option("--seed", o.seed, "random seed")->capture_default_str();
+  app.add_option("--doa", o.doa, "degeneracy source: off|constant|hessian|oracle|network")
+      ->capture_default_str();
+  app.add_option("--labels", o.source_options.labels_path,
+                 "labels.csv for --doa oracle (default: DIR/labels.csv of a replay folder)");
+  app.add_option("--weights", o.source_options.weights_path, "weights file for --doa network");
+  app.add_option("--engine", o.engine, "inference engine of --doa network")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"float", "fixed"}));
+  app.add_option("--hessian-threshold", o.source_options.hessian_threshold,
+                 "threshold of the hessian rule")
+      ->capture_default_str();
+  app.add_option("--oracle-factor", o.source_options.oracle_factor,
+                 "a applied by the oracle on degenerate labels")
+      ->capture_default_str();
+  app.add_option("--constant-factor", o.source_options.constant_factor,
+                 "a of --doa constant, on every update")
+      ->capture_default_str();
+  filter
+      .AddText("--fusion",
+               "centroid (eq. 12) | covariance (covariance-weighted form) | directional",
+               [](const std::string& text, slam::FilterConfig& c) {
+                 c.fusion = *slam::ParseFusionMode(text);
+               })
+      ->check(CLI::IsMember({"centroid", "covariance", "directional"}));
+  filter.Add("--linear-update", &slam::FilterConfig::linear_update_m,
+             "linear travel between updates, m (default 1.0)");
+  filter.Add("--angular-update", &slam::FilterConfig::angular_update_rad,
+             "angular travel between updates, rad (default 0.5)");
+  filter.Add("--temporal-update", &slam::FilterConfig::temporal_update_s,
+             "also update after S seconds (default -1: off)");
+  filter.Add("--max-range", &slam::FilterConfig::max_range_m,
+             "sensor range limit, m (default: scan max - 0.01)");
+  filter.Add("--max-urange", &slam::FilterConfig::max_urange_m,
+             "range used for mapping and matching, m (default: max range)");
+  filter
+      .AddText("--no-return-clears",
+               "true: no-return beams clear free space up to the usable range",
+               [](const std::string& text, slam::FilterConfig& c) {
+                 c.no_return_clears = text == "true";
+               })
+      ->check(CLI::IsMember({"true", "false"}));
+  filter.Add("--workers", &slam::FilterConfig::worker_threads,
+             "extra threads for per-particle matching (default 0)");
+  app.add_option("--max-scans", o.max_scans, "stop after N scans (default: all)");
+  app.add_flag("--no-map", o.no_map, "do not write the map files");
+  app.add_flag("--cloud-stats", o.cloud_stats,
+               "also write clouds.csv: size and shape of every update's particle clouds");
+  app.add_flag("--trace-updates", o.trace_updates,
+               "also write updates.csv: per update and particle p_u, p_z, kept pose, weight");
+  app.add_flag("--quiet", o.quiet, "no progress display");
+  if (std::optional<int> code = cli::Parse(app, argc, argv)) return code;
+
+  // The configuration first, so that the flags override it.
+  if (config_paths.empty()) config_paths.push_back(slam::ShippedConfigPath());
+  for (const std::string& path : config_paths) {
+    if (Status s = slam::LoadFilterConfigFile(path, o.filter); !s.ok()) {
+      return cli::UsageError(app, s.error().message);
     }
   }
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--config") {
-      if (i + 1 >= args.size()) return Error{"--config needs a value"};
-      if (Status s = slam::LoadFilterConfigFile(std::string(args[i + 1]), o.filter); !s.ok()) {
-        return s.error();
-      }
-    }
+  filter.ApplyTo(o.filter);
+  if (Status s = ResolveLogFolder(o); !s.ok()) return cli::UsageError(app, s.error().message);
+  if (Status s = slam::ValidateFilterConfig(o.filter); !s.ok()) {
+    return cli::UsageError(app, s.error().message);
   }
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string_view flag = args[i];
-    if (flag == "--help" || flag == "-h") {
-      o.help = true;
-      return o;
-    }
-    if (flag == "--no-map") {
-      o.no_map = true;
-      continue;
-    }
-    if (flag == "--cloud-stats") {
-      o.cloud_stats = true;
-      continue;
-    }
-    if (flag == "--trace-updates") {
-      o.trace_updates = true;
-      continue;
-    }
-    if (flag == "--quiet") {
-      o.quiet = true;
-      continue;
-    }
-    if (i + 1 >= args.size()) return Error{fmt::format("{} needs a value (or is unknown)", flag)};
-    const std::string_view v = args[++i];
-    Status s = Status::Ok();
-    int integer = 0;
-    if (flag == "--log") {
-      o.log_path = v;
-    } else if (flag == "--out") {
-      o.out_dir = v;
-    } else if (flag == "--config") {
-      // applied above
-    } else if (flag == "--particles") {
-      s = ParseInteger(flag, v, o.filter.particles);
-    } else if (flag == "--seed") {
-      s = ParseInteger(flag, v, o.seed);
-    } else if (flag == "--doa") {
-      o.doa = v;
-    } else if (flag == "--labels") {
-      o.source_options.labels_path = v;
-    } else if (flag == "--weights") {
-      o.source_options.weights_path = v;
-    } else if (flag == "--engine") {
-      if (v != "float" && v != "fixed") {
-        s = Error{fmt::format("--engine: expected float or fixed, got '{}'", v)};
-      }
-      o.engine = v;
-    } else if (flag == "--hessian-threshold") {
-      s = ParseDouble(flag, v, o.source_options.hessian_threshold);
-    } else if (flag == "--oracle-factor") {
-      s = ParseDouble(flag, v, o.source_options.oracle_factor);
-    } else if (flag == "--constant-factor") {
-      s = ParseDouble(flag, v, o.source_options.constant_factor);
-    } else if (flag == "--fusion") {
-      if (const std::optional<slam::FusionMode> mode = slam::ParseFusionMode(v)) {
-        o.filter.fusion = *mode;
-      } else {
-        s = Error{
-            fmt::format("--fusion: expected centroid, covariance or directional, got '{}'", v)};
-      }
-    } else if (flag == "--linear-update") {
-      s = ParseDouble(flag, v, o.filter.linear_update_m);
-    } else if (flag == "--angular-update") {
-      s = ParseDouble(flag, v, o.filter.angular_update_rad);
-    } else if (flag == "--temporal-update") {
-      s = ParseDouble(flag, v, o.filter.temporal_update_s);
-    } else if (flag == "--max-range") {
-      s = ParseDouble(flag, v, o.filter.max_range_m);
-    } else if (flag == "--no-return-clears") {
-      if (v == "true" || v == "false") {
-        o.filter.no_return_clears = v == "true";
-      } else {
-        s = Error{fmt::format("--no-return-clears: expected true or false, got '{}'", v)};
-      }
-    } else if (flag == "--max-urange") {
-      s = ParseDouble(flag, v, o.filter.max_urange_m);
-    } else if (flag == "--workers") {
-      s = ParseInteger(flag, v, o.filter.worker_threads);
-    } else if (flag == "--max-scans") {
-      s = ParseInteger(flag, v, o.max_scans);
-    } else {
-      return Error{fmt::format("unknown option {}", flag)};
-    }
-    (void)integer;
-    if (!s.ok()) return s.error();
-  }
-  if (o.log_path.empty()) return Error{"--log is required"};
-  if (o.out_dir.empty()) return Error{"--out is required"};
-  std::error_code ec;
-  if (std::filesystem::is_directory(o.log_path, ec)) {
-    // A replay folder (docs/replay-format.md) is read through the drivers
-    // (replay_folder_reader.h); a folder with only log.clf falls back to its CARMEN export.
-    const std::string folder = o.log_path;
-    if (!IsReplayFolder(folder)) o.log_path = folder + "/log.clf";
-    if (!IsReplayFolder(folder) && !std::filesystem::exists(o.log_path, ec)) {
-      return Error{
-          fmt::format("{}: a replay folder needs log.clf (docs/replay-format.md)", folder)};
-    }
-    if (o.source_options.labels_path.empty() &&
-        std::filesystem::exists(folder + "/labels.csv", ec)) {
-      o.source_options.labels_path = folder + "/labels.csv";
-    }
-  }
-  if (Status s = slam::ValidateFilterConfig(o.filter); !s.ok()) return s.error();
   // --doa network --engine fixed is the table's "network-fixed" entry (nn/factor_source).
   if (o.doa == "network" && o.engine == "fixed") o.doa = "network-fixed";
   if (o.doa.rfind("network", 0) == 0) {
     if (Status s = nn::CheckNetworkParticleCount(static_cast<std::size_t>(o.filter.particles));
-        !s.ok())
-      return s.error();
+        !s.ok()) {
+      return cli::UsageError(app, s.error().message);
+    }
   }
-  return o;
+  return std::nullopt;
 }
 
 }  // namespace doa::offline

@@ -1,9 +1,10 @@
-// doa-offline's command line: flags, an optional TOML file (slam/filter_config_toml.h) and the
-// table of degeneracy sources it can build by name.
+// doa-offline's command line (common/command_line.h): flags, an optional TOML file
+// (slam/filter_config_toml.h) and the table of degeneracy sources it can build by name.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,12 +27,13 @@ struct Options {
   bool cloud_stats = false;    // --cloud-stats: DIR/clouds.csv, slam/cloud_statistics.h per update
   bool trace_updates = false;  // --trace-updates: DIR/updates.csv, one row per particle per update
   bool quiet = false;
-  bool help = false;
 };
 
-// The --config file is applied first, then the flags, whatever their order.
-Result<Options> ParseOptions(int argc, char** argv);
-std::string Usage();
+// Parses argv into `options`: the --config file (default: the robot's operating point,
+// config/doa-slamd.toml) is applied first, then the flags, whatever their order. Returns the
+// exit code when doa-offline must stop now: 0 after --help, 2 on a usage error (a bad flag, or
+// a configuration or log the flags name that cannot be used).
+std::optional<int> ParseOptions(int argc, char** argv, Options& options);
 
 // Sources selectable with --doa: the built-in ones plus those other modules add in
 // degeneracy_sources.cc (one line each).

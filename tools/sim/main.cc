@@ -18,7 +18,9 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "common/command_line.h"
 #include "common/monotonic_clock.h"
 #include "common/tum_trajectory.h"
 #include "mcap/folder_to_mcap.h"
@@ -31,76 +33,24 @@ namespace {
 
 using doa::sim::LoadScenario;
 
-int Usage(std::FILE* out) {
-  std::fputs(
-      "usage: doa-sim run --scenario NAME|FILE --out DIR [--seed S] [--quiet] [--mcap FILE.mcap]\n"
-      "       doa-sim list\n"
-      "       doa-sim check --scenario NAME|FILE\n"
-      "       doa-sim odometry --replay DIR --out FILE.tum\n",
-      out);
-  return out == stdout ? 0 : 2;
-}
-
 struct Args {
   std::string scenario;
   std::string replay;
   std::string out;
   std::string mcap;
-  std::optional<std::uint64_t> seed;
+  std::uint64_t seed = 0;
+  bool seed_given = false;
   bool quiet = false;
 };
 
-bool ParseArgs(int argc, char** argv, Args& args) {
-  for (int i = 0; i < argc; ++i) {
-    const std::string flag = argv[i];
-    auto value = [&](std::string& out) {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "doa-sim: %s needs a value\n", flag.c_str());
-        return false;
-      }
-      out = argv[++i];
-      return true;
-    };
-    if (flag == "--scenario") {
-      if (!value(args.scenario)) return false;
-    } else if (flag == "--replay") {
-      if (!value(args.replay)) return false;
-    } else if (flag == "--out") {
-      if (!value(args.out)) return false;
-    } else if (flag == "--mcap") {
-      if (!value(args.mcap)) return false;
-    } else if (flag == "--seed") {
-      std::string text;
-      if (!value(text)) return false;
-      char* end = nullptr;
-      const unsigned long long seed = std::strtoull(text.c_str(), &end, 10);
-      if (text.empty() || *end != '\0' || text[0] == '-') {
-        std::fprintf(stderr, "doa-sim: --seed must be a non-negative integer, got '%s'\n",
-                     text.c_str());
-        return false;
-      }
-      args.seed = seed;
-    } else if (flag == "--quiet") {
-      args.quiet = true;
-    } else {
-      std::fprintf(stderr, "doa-sim: unknown option '%s'\n", flag.c_str());
-      return false;
-    }
-  }
-  return true;
-}
-
 int Run(const Args& args) {
-  if (args.scenario.empty() || args.out.empty()) {
-    std::fputs("doa-sim run: --scenario and --out are required\n", stderr);
-    return 2;
-  }
   auto scenario = LoadScenario(args.scenario);
   if (!scenario) {
     std::fprintf(stderr, "doa-sim: %s\n", scenario.error().message.c_str());
     return 1;
   }
-  auto sim = doa::sim::Simulator::Create(*scenario, args.seed);
+  auto sim = doa::sim::Simulator::Create(
+      *scenario, args.seed_given ? std::optional<std::uint64_t>(args.seed) : std::nullopt);
   if (!sim) {
     std::fprintf(stderr, "doa-sim: %s\n", sim.error().message.c_str());
     return 1;
@@ -157,10 +107,6 @@ int List() {
 }
 
 int Check(const Args& args) {
-  if (args.scenario.empty()) {
-    std::fputs("doa-sim check: --scenario is required\n", stderr);
-    return 2;
-  }
   auto scenario = LoadScenario(args.scenario);
   if (!scenario) {
     std::fprintf(stderr, "doa-sim: %s\n", scenario.error().message.c_str());
@@ -178,10 +124,6 @@ int Check(const Args& args) {
 }
 
 int Odometry(const Args& args) {
-  if (args.replay.empty() || args.out.empty()) {
-    std::fputs("doa-sim odometry: --replay and --out are required\n", stderr);
-    return 2;
-  }
   auto reader = doa::sim::ReplayFolderReader::Open(args.replay);
   if (!reader) {
     std::fprintf(stderr, "doa-sim: %s\n", reader.error().message.c_str());
@@ -213,15 +155,41 @@ int Odometry(const Args& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) return Usage(stderr);
-  const std::string command = argv[1];
-  if (command == "--help" || command == "-h" || command == "help") return Usage(stdout);
+  CLI::App app{"The simulator: scenarios into replay folders (sim/README.md).", "doa-sim"};
+  app.require_subcommand(1);
   Args args;
-  if (!ParseArgs(argc - 2, argv + 2, args)) return Usage(stderr);
-  if (command == "run") return Run(args);
-  if (command == "list") return List();
-  if (command == "check") return Check(args);
-  if (command == "odometry") return Odometry(args);
-  std::fprintf(stderr, "doa-sim: unknown command '%s'\n", command.c_str());
-  return Usage(stderr);
+  CLI::App* run = app.add_subcommand(
+      "run",
+      "Simulates the scenario into a replay folder (docs/replay-format.md); progress on stderr, "
+      "the last stdout line is the machine-readable summary.");
+  run->add_option("--scenario", args.scenario, "a scenario of sim/scenarios, or a file")
+      ->required();
+  run->add_option("--out", args.out, "the replay folder to write")->required();
+  run->add_option("--seed", args.seed, "the simulator's seed (default: the scenario's own)")
+      ->each([&args](const std::string&) { args.seed_given = true; });
+  run->add_flag("--quiet", args.quiet, "no progress lines");
+  run->add_option("--mcap", args.mcap, "also write the run as a recording (mcap/README.md)");
+  CLI::App* list =
+      app.add_subcommand("list", "The scenarios in sim/scenarios (or $DOA_SCENARIO_DIR).");
+  CLI::App* check = app.add_subcommand(
+      "check", "Loads and plans a scenario, prints its route length and duration.");
+  check->add_option("--scenario", args.scenario, "a scenario of sim/scenarios, or a file")
+      ->required();
+  CLI::App* odometry = app.add_subcommand(
+      "odometry",
+      "The wheel odometry of a replay folder at each scan's stamp, decoded through the real "
+      "drivers (the odometry-only baseline for doa-eval ate).");
+  odometry->add_option("--replay", args.replay, "the replay folder")->required();
+  odometry->add_option("--out", args.out, "the trajectory to write (TUM)")->required();
+  // `doa-sim help` is `doa-sim --help`.
+  std::vector<const char*> arguments(argv, argv + argc);
+  if (argc == 2 && std::strcmp(argv[1], "help") == 0) arguments[1] = "--help";
+  if (std::optional<int> code =
+          doa::cli::Parse(app, static_cast<int>(arguments.size()), arguments.data())) {
+    return *code;
+  }
+  return doa::cli::RunGiven({{run, [&] { return Run(args); }},
+                             {list, [] { return List(); }},
+                             {check, [&] { return Check(args); }},
+                             {odometry, [&] { return Odometry(args); }}});
 }

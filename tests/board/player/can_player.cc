@@ -12,7 +12,7 @@
 // CPU is doing: it runs SCHED_FIFO above the daemon's threads (config [realtime]: 80 at most),
 // pinned to a CPU the daemon does not pin to, with its memory locked, so a long filter update
 // on the emulated CPU does not delay the frames (which the daemon stamps on receipt).
-// Usage: doa-board-can-player --log FILE [--iface vcan0] [--rt-priority 90] [--cpu 2]
+// `doa-board-can-player --help` lists the options.
 #include <linux/can.h>
 #include <net/if.h>
 #include <sched.h>
@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "common/command_line.h"
 #include "common/monotonic_clock.h"
 #include "drivers/can_odom/candump_log.h"
 
@@ -111,27 +112,16 @@ int main(int argc, char** argv) {
   std::string iface = "vcan0";
   int rt_priority = 90;
   int cpu = 2;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string key = argv[i];
-    if (key == "--log") {
-      log_path = argv[i + 1];
-    } else if (key == "--iface") {
-      iface = argv[i + 1];
-    } else if (key == "--rt-priority") {
-      rt_priority = std::atoi(argv[i + 1]);
-    } else if (key == "--cpu") {
-      cpu = std::atoi(argv[i + 1]);
-    } else {
-      log_path.clear();
-      break;
-    }
-  }
-  if (log_path.empty()) {
-    std::fprintf(stderr,
-                 "usage: doa-board-can-player --log FILE [--iface vcan0] [--rt-priority 90] "
-                 "[--cpu 2]\n");
-    return 1;
-  }
+  CLI::App app{
+      "Replays a candump log onto a CAN interface at its stamps (the drivers' candump "
+      "reader).",
+      "doa-board-can-player"};
+  app.add_option("--log", log_path, "the candump log (odom.candump)")->required();
+  app.add_option("--iface", iface, "the CAN interface")->capture_default_str();
+  app.add_option("--rt-priority", rt_priority, "SCHED_FIFO priority of the player")
+      ->capture_default_str();
+  app.add_option("--cpu", cpu, "the CPU the player is pinned to")->capture_default_str();
+  if (std::optional<int> code = doa::cli::Parse(app, argc, argv)) return *code;
   const auto log = doa::can_odom::ReadCandumpFile(log_path);
   if (!log.ok()) {
     std::printf("DOA-BOARD can-player result=fail error=\"%s\"\n", log.error().message.c_str());

@@ -3,7 +3,7 @@
 // 0x311 only and SO_TIMESTAMPNS, receives them. Checks: every 0x311 arrives once, in order, with
 // its payload; no 0x221 passes the filter; kernel receive stamps never decrease and lie between
 // the send and the read. Prints one "DOA-BOARD can-probe ..." line; exit 0 pass, 1 fail,
-// 2 when the kernel has no AF_CAN (this development machine).
+// 2 when the kernel has no AF_CAN (this development machine) or on a usage error.
 #include <linux/can.h>
 #include <linux/can/raw.h>
 #include <net/if.h>
@@ -19,6 +19,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+
+#include "common/command_line.h"
 
 namespace {
 
@@ -95,17 +97,13 @@ bool ReceiveOne(int fd, int timeout_ms, Received& out) {
 int main(int argc, char** argv) {
   std::string iface = "vcan0";
   std::uint32_t frames = 1000;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string key = argv[i];
-    if (key == "--iface") {
-      iface = argv[i + 1];
-    } else if (key == "--frames") {
-      frames = static_cast<std::uint32_t>(std::strtoul(argv[i + 1], nullptr, 10));
-    } else {
-      std::fprintf(stderr, "usage: doa-board-can-probe [--iface vcan0] [--frames N]\n");
-      return 1;
-    }
-  }
+  CLI::App app{
+      "Proves the guest's SocketCAN plumbing: two CAN_RAW sockets, the kernel filter "
+      "(0x311 only) and SO_TIMESTAMPNS stamps (exit 2 without AF_CAN).",
+      "doa-board-can-probe"};
+  app.add_option("--iface", iface, "the CAN interface")->capture_default_str();
+  app.add_option("--frames", frames, "frames sent")->capture_default_str();
+  if (std::optional<int> code = doa::cli::Parse(app, argc, argv)) return *code;
 
   const int tx = OpenBound(iface);
   if (tx < 0) {

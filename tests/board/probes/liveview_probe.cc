@@ -21,6 +21,8 @@
 #include <string>
 #include <thread>
 
+#include "common/command_line.h"
+
 namespace {
 
 volatile sig_atomic_t g_stop = 0;
@@ -63,10 +65,14 @@ int Fail(const std::string& message) {
 int main(int argc, char** argv) {
   int port = 8765;
   double seconds = 1e9;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (std::strcmp(argv[i], "--port") == 0) port = std::atoi(argv[i + 1]);
-    if (std::strcmp(argv[i], "--seconds") == 0) seconds = std::atof(argv[i + 1]);
-  }
+  CLI::App app{
+      "A Foxglove WebSocket client for the guest: subscribes to every channel of the "
+      "daemon's live view and counts what arrives until SIGTERM or --seconds.",
+      "doa-board-liveview-probe"};
+  app.add_option("--port", port, "the live view's port on 127.0.0.1")->capture_default_str();
+  app.add_option("--seconds", seconds, "stop after this long (default: at SIGTERM)")
+      ->check(CLI::PositiveNumber);
+  if (std::optional<int> code = doa::cli::Parse(app, argc, argv)) return *code;
   ::signal(SIGTERM, [](int) { g_stop = 1; });
   ::signal(SIGPIPE, SIG_IGN);
   int fd = -1;

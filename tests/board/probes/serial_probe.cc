@@ -14,6 +14,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "common/command_line.h"
+
 namespace {
 
 std::int64_t MonotonicNs() {
@@ -38,27 +40,18 @@ int main(int argc, char** argv) {
   long expected_bytes = 0;
   int baud = 500000;
   unsigned idle_timeout_ms = 3000;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string key = argv[i];
-    if (key == "--port") {
-      port_name = argv[i + 1];
-    } else if (key == "--bytes") {
-      expected_bytes = std::strtol(argv[i + 1], nullptr, 10);
-    } else if (key == "--baud") {
-      baud = std::atoi(argv[i + 1]);
-    } else if (key == "--idle-timeout-ms") {
-      idle_timeout_ms = static_cast<unsigned>(std::strtoul(argv[i + 1], nullptr, 10));
-    } else {
-      std::fprintf(stderr,
-                   "usage: doa-board-serial-probe --bytes N [--port P] [--baud B] "
-                   "[--idle-timeout-ms T]\n");
-      return 1;
-    }
-  }
-  if (expected_bytes <= 0) {
-    std::fprintf(stderr, "doa-board-serial-probe: --bytes must be positive\n");
-    return 1;
-  }
+  CLI::App app{
+      "Proves the guest's USB-serial plumbing: libserialport reads the bytes the host "
+      "sends, counted and CRC-32 checked.",
+      "doa-board-serial-probe"};
+  app.add_option("--port", port_name, "the serial port")->capture_default_str();
+  app.add_option("--bytes", expected_bytes, "bytes the host sends")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--baud", baud, "baud rate")->capture_default_str();
+  app.add_option("--idle-timeout-ms", idle_timeout_ms, "give up after this long without a byte, ms")
+      ->capture_default_str();
+  if (std::optional<int> code = doa::cli::Parse(app, argc, argv)) return *code;
 
   sp_port* port = nullptr;
   if (sp_get_port_by_name(port_name.c_str(), &port) != SP_OK) return Fail(port_name, "lookup");
