@@ -15,7 +15,8 @@ doa_library(NAME doa_daemon
   SOURCES config.cc config_table.cc map_store.cc run_store.cc resume_state.cc disk_writer.cc
           replay_meta.cc
           inputs.cc lidar_reader.cc odometry_reader.cc
-          slam_worker.cc daemon.cc command_line.cc
+          slam_worker.cc pose_publisher.cc health_monitor.cc map_saver.cc daemon_startup.cc
+          daemon.cc command_line.cc
           liveview/liveview_config.cc record/record_config.cc record/record_setup.cc
   DEPS PkgConfig::TOMLPLUSPLUS spdlog::spdlog ZLIB::ZLIB doa::command_line doa::nn_factor_source
        doa::m10p_io doa::m10p_serial doa::can_odom_io doa::liveview doa::daemon_record

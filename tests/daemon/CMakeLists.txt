@@ -6,6 +6,10 @@ doa_test(NAME daemon_base_test
 doa_test(NAME daemon_config_test SOURCES config_test.cc map_store_test.cc run_store_test.cc
           replay_meta_test.cc
   DEPS doa::daemon)
+# The I/O thread's parts: pose stream, health and watchdog, map saves.
+doa_test(NAME daemon_io_parts_test
+  SOURCES pose_publisher_test.cc health_monitor_test.cc map_saver_test.cc
+  DEPS doa::daemon)
 
 # End-to-end: the daemon forked on tiny replay folders written with the drivers' encoders.
 doa_library(NAME doa_daemon_test_support SOURCES replay_fixture.cc daemon_harness.cc
