@@ -21,7 +21,7 @@ namespace doa::daemon {
 namespace {
 
 // Both replay sources start together a little after opening, on one origin, so that lidar and
-// CAN stay in step (drivers/m10p/replay_pacing.h).
+// CAN stay in step (common/replay_pacing.h).
 constexpr std::int64_t kReplayStartDelayNs = 50'000'000;
 
 Result<Inputs> OpenReplay(const ReplayOptions& replay) {

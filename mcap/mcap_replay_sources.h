@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
+#include "common/replay_pacing.h"
+#include "common/wakeup_event.h"
 #include "drivers/can_odom/can_frame_source.h"
 #include "drivers/m10p/byte_source.h"
-#include "drivers/m10p/replay_pacing.h"
-#include "drivers/m10p/wakeup_event.h"
 #include "mcap/mcap_reader.h"
 
 namespace doa::mcap {

@@ -6,10 +6,10 @@
 #include <optional>
 #include <string>
 
+#include "common/replay_pacing.h"
+#include "common/wakeup_event.h"
 #include "drivers/can_odom/can_frame_source.h"
 #include "drivers/can_odom/candump_log.h"
-#include "drivers/m10p/replay_pacing.h"
-#include "drivers/m10p/wakeup_event.h"
 
 namespace doa::can_odom {
 

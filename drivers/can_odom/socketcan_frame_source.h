@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "common/wakeup_event.h"
 #include "drivers/can_odom/can_frame_source.h"
-#include "drivers/m10p/wakeup_event.h"
 
 namespace doa::can_odom {
 

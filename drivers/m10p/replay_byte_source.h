@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "common/replay_pacing.h"
+#include "common/wakeup_event.h"
 #include "drivers/m10p/byte_source.h"
 #include "drivers/m10p/m10p_stream_writer.h"
-#include "drivers/m10p/replay_pacing.h"
-#include "drivers/m10p/wakeup_event.h"
 
 namespace doa::m10p {
 

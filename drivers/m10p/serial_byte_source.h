@@ -11,8 +11,8 @@
 #include <memory>
 #include <string>
 
+#include "common/wakeup_event.h"
 #include "drivers/m10p/byte_source.h"
-#include "drivers/m10p/wakeup_event.h"
 
 struct sp_port;
 
