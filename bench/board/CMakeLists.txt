@@ -8,3 +8,7 @@ doa_library(NAME doa_board_budgets
   DEPS doa::sim doa::slam doa::slam_toml
   PUBLIC_DEPS doa::nn doa::m10p doa::common)
 doa_executable(NAME doa-board-budgets SOURCES budgets_main.cc DEPS doa_board_budgets doa::command_line)
+
+# The tool's clock-independent parts (summary statistics, replay loader, parser samples,
+# inference rows): ctest -R board_ runs it with tests/board's harness test.
+doa_test(NAME board_budgets_test SOURCES budget_helpers_test.cc DEPS doa_board_budgets doa::m10p)

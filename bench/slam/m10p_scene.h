@@ -8,7 +8,7 @@
 
 #include "slam/operating_point.h"
 #include "slam/particle_filter.h"
-#include "tests/slam/synthetic_world.h"
+#include "tests/support/synthetic_world.h"
 
 namespace doa::slam::bench {
 

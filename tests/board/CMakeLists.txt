@@ -8,10 +8,6 @@ doa_executable(NAME doa-board-can-player SOURCES player/can_player.cc DEPS doa::
 # The HIL stage's --liveview client (a Foxglove WebSocket subscriber for the guest).
 doa_executable(NAME doa-board-liveview-probe SOURCES probes/liveview_probe.cc DEPS doa_nlohmann_json doa::command_line)
 
-# The instruction-budget tool's clock-independent parts (bench/board; doa_board_budgets is
-# defined there, after this folder, which CMake resolves at generate time).
-doa_test(NAME board_budgets_test SOURCES budget_helpers_test.cc DEPS doa_board_budgets doa::m10p)
-
 # The harness's pure Python parts (guest-line parser, pacing, config rewrite, trajectory
 # comparison); host-side code, so only in the native build.
 if(DOA_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING)

@@ -12,7 +12,7 @@
 
 #include "slam/occupancy_grid.h"
 #include "slam/scan_registration.h"
-#include "tests/slam/synthetic_world.h"
+#include "tests/support/synthetic_world.h"
 
 namespace doa::slam {
 namespace {

@@ -8,7 +8,7 @@
 #include "common/monotonic_clock.h"
 #include "slam/fusion.h"
 #include "slam/operating_point.h"
-#include "tests/slam/synthetic_world.h"
+#include "tests/support/synthetic_world.h"
 
 namespace doa::slam {
 namespace {

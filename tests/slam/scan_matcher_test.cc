@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "slam/scan_registration.h"
-#include "tests/slam/synthetic_world.h"
+#include "tests/support/synthetic_world.h"
 
 namespace doa::slam {
 namespace {

@@ -1,5 +1,6 @@
-// Test helper: a 2D world of wall segments, a ray-casting laser and odometry along a path, so the
-// filter's tests can make scans from known poses without any data files.
+// Test support (doa::test_world, linked by tests/ and bench/): a 2D world of wall segments, a
+// ray-casting laser and odometry along a path, so the filter's tests and benchmarks can make
+// scans from known poses without any data files.
 #pragma once
 
 #include <cmath>
