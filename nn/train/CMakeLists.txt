@@ -10,7 +10,8 @@ if(NOT DOA_HAVE_TORCH)
   return()
 endif()
 doa_library(NAME doa_train
-  SOURCES rollout.cc ppo.cc trainer.cc export.cc train_options.cc separability_probe.cc
+  SOURCES rollout.cc ppo.cc trainer.cc export.cc train_options.cc train_recipe.cc
+          separability_probe.cc
   PUBLIC_DEPS doa::train_env doa::torch_model doa::command_line
   DEPS fmt::fmt PkgConfig::TOMLPLUSPLUS)
 doa_executable(NAME doa-train SOURCES doa_train_main.cc DEPS doa::train doa::command_line fmt::fmt)
