@@ -71,7 +71,7 @@ void PrepareRegistrationBeams(const LaserScan& scan, const RangeLimits& limits,
   // ρ(j) = rho_unit_m / 2^(j+1); ray 0 stands for all n rays near the sensor, so its level is
   // the first with 2^k ≥ n and it is traced from the sensor.
   const double rho_unit_m = kMaxRaySpacingCells * cell_m / step_rad;
-  const int top_level = std::bit_width(n > 1 ? n - 1 : 1U);
+  const int top_level = static_cast<int>(std::bit_width(n > 1 ? n - 1 : 1U));
   const std::uint32_t max_weight = std::max<std::uint32_t>(n, 1);
   const double group_d2 = cell_m * cell_m;
   std::uint32_t group_begin = 0;
