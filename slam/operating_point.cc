@@ -11,7 +11,7 @@ FilterConfig OperatingPoint() {
   c.linear_update_m = 0.05;
   c.angular_update_rad = 0.05;
   c.no_return_clears = false;
-  c.beams.one_per_cell_m = 0.05;
+  c.beams.one_per_cell_m = 0.0;
   c.beams.match_beams = 128;
   c.beams.coarse_stride = 4;
   c.beams.coarse_refinements = 4;

@@ -8,6 +8,7 @@
 #include "nn/engine/normalize.h"
 #include "nn/train/episode_route.h"
 #include "sim/simulator.h"
+#include "slam/fusion.h"
 #include "slam/particle_filter.h"
 
 namespace doa::train {
@@ -29,7 +30,8 @@ struct Environment::Impl {
   std::unique_ptr<sim::Simulator> simulator;
   std::unique_ptr<slam::ParticleFilter> filter;
   sim::SimFrame frame;
-  GroundTruth truth;  // of the pending update
+  GroundTruth truth;                            // of the pending update
+  std::array<Pose2D, nn::kParticles> a1_end{};  // truth.a1_end's poses
   bool pending_degenerate = false;
   bool has_previous_token = false;
   nn::TokenInput previous_token;
@@ -133,6 +135,15 @@ StepResult Environment::Step(double a) {
     return result;
   }
   const slam::UpdateRecord& update = im.filter->PendingUpdate();
+  im.truth.a1_end = {};
+  if (im.filter_config.fusion == slam::FusionMode::kDegenerateDirection &&
+      update.particles.size() == im.a1_end.size()) {
+    for (std::size_t i = 0; i < im.a1_end.size(); ++i) {
+      im.a1_end[i] = slam::DirectionalFusedPose(1.0, update.particles[i], update.scan_information,
+                                                im.filter_config.laser_mount.yaw_rad);
+    }
+    im.truth.a1_end = im.a1_end;
+  }
   const slam::UpdateOutcome outcome = im.filter->CompleteUpdate(a);
   result.applied_a = outcome.degeneracy_factor;
   im.truth.degenerate = im.pending_degenerate;

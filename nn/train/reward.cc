@@ -106,7 +106,14 @@ RewardTerms ComputeReward(const RewardConfig& config, const slam::UpdateRecord& 
     t.chosen_error_m = chosen_error / n;
     t.motion_error_m = motion_error / n;
     t.error_gain_m = t.matched_error_m - t.chosen_error_m;
-    t.regret_m = t.chosen_error_m - std::min(t.motion_error_m, t.matched_error_m);
+    double a1_end_error_m = t.motion_error_m;
+    if (truth->a1_end.size() == chosen.size()) {
+      double sum = 0.0;
+      for (const Pose2D& p : truth->a1_end)
+        sum += Distance(Compose(truth->world_from_odom, p), truth->true_pose);
+      a1_end_error_m = sum / n;
+    }
+    t.regret_m = t.chosen_error_m - std::min(a1_end_error_m, t.matched_error_m);
     if (config.kind == RewardKind::kPrivileged) {
       const bool credited = truth->degenerate || !config.gain_only_when_degenerate;
       const double credited_gain_m =

@@ -44,15 +44,16 @@
 //   regret    −β_regret·tanh(ρ / regret_scale_m), ρ = e_chosen − min(e_u, e_z) (0 by default),
 //             e_u = mean_i |p_u,i − x_true|, e_z = mean_i |p_z,i − x_true|: how much worse the
 //             kept cloud is than the better of the two clouds this update offered. p_u is what
-//             a = 1 would have kept and p_z what a = 0 keeps, so both ends are counterfactuals
-//             at no cost. Why, beside the gain: the gain Δ ≈ a·d is linear in a with a
-//             state-dependent slope d, so near a = 1 it varies with d whatever the action did,
-//             and a 0.9 and a 0.99 differ by 0.09·d in a term of size d. The regret ≈ (1 − a)·d
-//             in a stagnating corridor and ≈ a·d' where the matcher is right: it goes to 0 at the
-//             better end, so a small scale resolves 0.9 from 0.99 (5 mm against 0.5 mm per update)
-//             without saturating there, and it needs no label (nn/train/README.md "Tried in
-//             session 18"). Negative ρ (a mix better than both ends) earns a bonus. Gated by
-//             the labels like the gain when gain_only_when_degenerate is set (0 elsewhere).
+//             a = 1 would have kept (eq. 12; under the directional fusion e_u is the error of
+//             the directional a = 1 cloud, GroundTruth::a1_end) and p_z what a = 0 keeps, so
+//             both ends are counterfactuals at no cost. Why, beside the gain: the gain Δ ≈ a·d is
+//             linear in a with a state-dependent slope d, so near a = 1 it varies with d whatever
+//             the action did, and a 0.9 and a 0.99 differ by 0.09·d in a term of size d. The regret
+//             ≈ (1 − a)·d in a stagnating corridor and ≈ a·d' where the matcher is right: it goes
+//             to 0 at the better end, so a small scale resolves 0.9 from 0.99 (5 mm against 0.5 mm
+//             per update) without saturating there, and it needs no label (nn/train/README.md
+//             "Tried in session 18"). Negative ρ (a mix better than both ends) earns a bonus. Gated
+//             by the labels like the gain when gain_only_when_degenerate is set (0 elsewhere).
 //   log shape with regret_log the regret term is −β_regret·ln(1 + max(ρ, 0) / regret_scale_m)
 //             instead (off by default). Why: in a stagnating corridor ρ ≈ (1 − a)·d, so its slope
 //             in a is β/(1 − a + scale/d) — it grows toward a = 1 and, times the sigmoid's slope
@@ -140,6 +141,13 @@ struct GroundTruth {
   Pose2D true_pose;         // world frame, at the update's stamp
   Pose2D world_from_odom;   // maps the filter's (odometry) frame into the world frame
   bool degenerate = false;  // the simulator's label of the update's revolution
+  // The cloud a = 1 would keep (filter frame, one pose per particle), for the regret's "a = 1
+  // end". Empty: p_u, which is what a = 1 keeps under eq. 12's centroid shift. Under the
+  // directional fusion a = 1 keeps p_z's lateral position and heading and p_u's along-axis
+  // position, which is better than both p_u and p_z in a corridor: against min(e_u, e_z) every
+  // a near 1 has a negative regret (no signal) and the policy drifts to a ≈ 0 (measured: a
+  // retrain at the directional fusion detected 0.2 % of a featureless corridor's updates).
+  std::span<const Pose2D> a1_end;
 };
 
 // a_t and a_{t−1} as applied (clamped). `truth` may be null (real data): the privileged terms

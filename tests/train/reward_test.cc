@@ -208,6 +208,33 @@ TEST(RewardTest, RegretComparesTheKeptCloudWithTheBetterOfMotionAndMatch) {
   EXPECT_NE(ValidateRewardConfig(config).error().message.find("regret_scale_m"), std::string::npos);
 }
 
+// Under the directional fusion a = 1 keeps neither p_u nor p_z: the regret's "a = 1 end" is the
+// cloud it would keep (GroundTruth::a1_end). Against p_u, a kept cloud better than both would
+// have a negative regret whatever a did.
+TEST(RewardTest, RegretTakesTheGivenAOneEndInsteadOfTheMotionCloud) {
+  // Truth at x = 1: p_z 0.1 m off, p_u 0.08 m off, a = 1's directional cloud 0.01 m off, the
+  // kept cloud 0.03 m off.
+  Fixture f({1.1, 0.0, 0.0}, {1.03, 0.0, 0.0}, 80.0, 100, 30.0);
+  f.SetMotionPose({1.0, 0.08, 0.0});
+  GroundTruth truth;
+  truth.true_pose = {1.0, 0.0, 0.0};
+  RewardConfig config;
+  config.kind = RewardKind::kPrivileged;
+  config.beta_regret = 1.0;
+  config.regret_scale_m = 0.01;
+  EXPECT_NEAR(ComputeReward(config, f.update, f.outcome, 0.9, 0.9, &truth).regret_m, 0.03 - 0.08,
+              1e-12);
+  const std::vector<Pose2D> a1_end(30, Pose2D{1.01, 0.0, 0.0});
+  truth.a1_end = a1_end;
+  EXPECT_NEAR(ComputeReward(config, f.update, f.outcome, 0.9, 0.9, &truth).regret_m, 0.03 - 0.01,
+              1e-12);
+  // A cloud of the wrong size is ignored (p_u again), never read past its end.
+  const std::vector<Pose2D> short_end(3, Pose2D{1.01, 0.0, 0.0});
+  truth.a1_end = short_end;
+  EXPECT_NEAR(ComputeReward(config, f.update, f.outcome, 0.9, 0.9, &truth).regret_m, 0.03 - 0.08,
+              1e-12);
+}
+
 TEST(RewardTest, LogRegretKeepsPullingTowardTheBetterEnd) {
   // p_z 0.1 m off, p_u exact: the kept pose 0.05 m / 0.005 m off stands for a = 0.5 / 0.95.
   GroundTruth truth;
