@@ -1,8 +1,8 @@
 doa_library(NAME doa_slam
   SOURCES beam_selection.cc cloud_statistics.cc degeneracy_source.cc filter_config.cc fusion.cc
           map_export.cc occupancy_grid.cc
-          particle_filter.cc resampling.cc scan_information.cc scan_matcher.cc
-          scan_registration.cc trajectory_tree.cc worker_pool.cc
+          particle_filter.cc particle_update.cc resampling.cc scan_information.cc scan_matcher.cc
+          scan_matcher_climb.cc scan_registration.cc trajectory_tree.cc worker_pool.cc
   DEPS fmt::fmt ZLIB::ZLIB
   PUBLIC_DEPS doa::common Eigen3::Eigen Threads::Threads)
 

@@ -86,6 +86,45 @@ void FindWindow(const OccupancyGrid& map, int ihx, int ihy, Cell* gather, const 
 }
 constexpr double kCutoffMargin = 1e-6;
 
+// The score loop of both search kernels (GMapping's score() and likelihoodAndScore()): per beam,
+// nearest_d2(b) is the squared distance from its endpoint to the nearest mean hit point of its
+// search window, +∞ when there is none, in units where d2 · score_scale is the score's exponent
+// d²/σ and d2 · likelihood_scale the likelihood's d²/lsigma. The kernels differ in arithmetic
+// (float cells with NEON vs double metres with the free-cell check), the sums do not.
+// Without the likelihood it stops once it cannot exceed `threshold`.
+template <bool kWithLikelihood, class NearestD2>
+ScoreAndLikelihood ScoreLoop(std::uint32_t count, double threshold, double score_scale,
+                             double likelihood_scale, double no_hit, NearestD2& nearest_d2) {
+  double score = 0.0;
+  double likelihood = 0.0;
+  std::uint32_t matched = 0;
+  ScoreAndLikelihood result;
+  for (std::uint32_t b = 0; b < count; ++b) {
+    // Every beam adds at most exp(0) = 1 to the score: once even all the remaining beams could
+    // not lift it above `threshold`, the caller (which only compares) has its answer.
+    if (!kWithLikelihood && (b & (kCutoffStride - 1)) == 0 &&
+        score + static_cast<double>(count - b) <= threshold) {
+      result.score = score;
+      result.matched = matched;
+      result.complete = false;
+      return result;
+    }
+    const double d2 = nearest_d2(b);
+    const bool found = d2 < std::numeric_limits<double>::infinity();
+    if (found) {
+      score += kExp.ExpOfNegative(d2 * score_scale);
+      ++matched;
+    }
+    if constexpr (kWithLikelihood) {
+      likelihood += found ? -d2 * likelihood_scale : no_hit;
+    }
+  }
+  result.score = score;
+  result.likelihood = likelihood;
+  result.matched = matched;
+  return result;
+}
+
 }  // namespace
 
 RangeLimits ResolveRangeLimits(const FilterConfig& config, const LaserScan& scan) {
@@ -141,7 +180,7 @@ ScoreAndLikelihood ScanMatcher::EvaluateKernel1(const OccupancyGrid& map, const 
                                                 WindowCache* cache) const {
   if (cache != nullptr && !cache->Covers(&beams)) cache = nullptr;
   // GMapping's defaults (kernelSize 1, the free-cell check off): the 3×3 search is
-  // internal::NearestD2 (NEON on aarch64), in cell units; the rest as in Evaluate below.
+  // internal::NearestD2 (NEON on aarch64), in cell units.
   // The laser pose (heading not normalised: only its sine and cosine are used).
   const double c0 = std::cos(pose.yaw_rad);
   const double s0 = std::sin(pose.yaw_rad);
@@ -162,23 +201,8 @@ ScoreAndLikelihood ScanMatcher::EvaluateKernel1(const OccupancyGrid& map, const 
   const auto fy = static_cast<float>(uy - floor_y) - 0.5F;
   const auto fc = static_cast<float>(c);
   const auto fs = static_cast<float>(s);
-  const double cell_area = map.delta_m() * map.delta_m();
-  const double score_scale = cell_area * inv_sigma_;  // cells² → the exponent d²/σ
-  const double likelihood_scale = cell_area * inv_lsigma_;
-  const double no_hit = -0.5 * inv_lsigma_;
-  double score = 0.0;
-  double likelihood = 0.0;
-  std::uint32_t matched = 0;
   Cell gather[12];  // a window across tiles, when there is no cache
-  ScoreAndLikelihood result;
-  for (std::uint32_t b = 0; b < beams.count; ++b) {
-    if (!kWithLikelihood && (b & (kCutoffStride - 1)) == 0 &&
-        score + static_cast<double>(beams.count - b) <= threshold) {
-      result.score = score;
-      result.matched = matched;
-      result.complete = false;
-      return result;
-    }
+  auto nearest_d2 = [&](std::uint32_t b) {
     // The endpoint in cells from the origin cell: float is exact enough within a scan's reach
     // (a 25 m beam is 500 cells: 1.5 µm resolution), the cell index an integer add.
     const float hx = fx + (fc * beams.cell_x[b] - fs * beams.cell_y[b]);
@@ -215,19 +239,13 @@ ScoreAndLikelihood ScanMatcher::EvaluateKernel1(const OccupancyGrid& map, const 
       FindWindow(map, ihx, ihy, gather, rows);
       if (rows[0] != nullptr) d2 = internal::NearestMeanD2(rows, rx, ry);
     }
-    const bool found = d2 < internal::kNoMatchD2;
-    if (found) {
-      score += kExp.ExpOfNegative(static_cast<double>(d2) * score_scale);
-      ++matched;
-    }
-    if constexpr (kWithLikelihood) {
-      likelihood += found ? -static_cast<double>(d2) * likelihood_scale : no_hit;
-    }
-  }
-  result.score = score;
-  result.likelihood = likelihood;
-  result.matched = matched;
-  return result;
+    // Exact, and float's +∞ (no match) stays +∞.
+    return static_cast<double>(d2);
+  };
+  // d2 is in cells²: the exponent d²/σ is d2 · delta² / σ.
+  const double cell_area = map.delta_m() * map.delta_m();
+  return ScoreLoop<kWithLikelihood>(beams.count, threshold, cell_area * inv_sigma_,
+                                    cell_area * inv_lsigma_, -0.5 * inv_lsigma_, nearest_d2);
 }
 
 template <bool kWithLikelihood, int kFixedK, bool kCheckFree>
@@ -240,16 +258,7 @@ ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet
   const int k = kFixedK >= 0 ? kFixedK : config_.kernel_size;
   const double delta = map.delta_m();
   const double mean_unit = map.delta_m() / 65536.0;
-  const double no_hit = -0.5 * inv_lsigma_;
-  ScoreAndLikelihood result;
-  for (std::uint32_t b = 0; b < beams.count; ++b) {
-    // Every beam adds at most exp(0) = 1 to the score: once even all the remaining beams could
-    // not lift it above `threshold`, the caller (which only compares) has its answer.
-    if (!kWithLikelihood && (b & (kCutoffStride - 1)) == 0 &&
-        result.score + static_cast<double>(beams.count - b) <= threshold) {
-      result.complete = false;
-      return result;
-    }
+  auto nearest_d2 = [&](std::uint32_t b) {
     const double hx = lp.x_m + c * beams.hit_x[b] - s * beams.hit_y[b];
     const double hy = lp.y_m + s * beams.hit_x[b] + c * beams.hit_y[b];
     const int ihx = map.CellIndex(hx);
@@ -319,16 +328,11 @@ ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet
       }
     }
     // (Otherwise the window lies in an unknown tile: nothing to match.)
-    const bool found = best_d2 < std::numeric_limits<double>::infinity();
-    if (found) {
-      result.score += kExp.ExpOfNegative(best_d2 * inv_sigma_);
-      ++result.matched;
-    }
-    if constexpr (kWithLikelihood) {
-      result.likelihood += found ? -best_d2 * inv_lsigma_ : no_hit;
-    }
-  }
-  return result;
+    return best_d2;
+  };
+  // d2 is in m².
+  return ScoreLoop<kWithLikelihood>(beams.count, threshold, inv_sigma_, inv_lsigma_,
+                                    -0.5 * inv_lsigma_, nearest_d2);
 }
 
 template <bool kWithLikelihood>
@@ -367,112 +371,9 @@ ScoreAndLikelihood ScanMatcher::LikelihoodAndScore(const OccupancyGrid& map, con
   return Evaluate<true>(map, beams, pose, -std::numeric_limits<double>::infinity());
 }
 
-double ScanMatcher::Optimize(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& initial,
-                             Pose2D& best, int* evaluations) const {
-  return OptimizeCoarseToFine(map, beams, beams, 0, initial, best, evaluations);
-}
-
-double ScanMatcher::OptimizeCoarseToFine(const OccupancyGrid& map, const BeamSet& coarse,
-                                         const BeamSet& fine, int coarse_refinements,
-                                         const Pose2D& initial, Pose2D& best, int* evaluations,
-                                         WindowCache* cache) const {
-  // GMapping's loop: each round tries all six moves from the current pose and takes the best;
-  // a round without improvement halves both steps and counts a refinement. The search ends on
-  // a round without improvement once `iterations` refinements have been made.
-  const BeamSet* beams = coarse_refinements > 0 && coarse.count > 0 ? &coarse : &fine;
-  if (cache != nullptr) cache->Reset(beams);
-  double best_score = -1.0;
-  Pose2D current = initial;
-  double current_score =
-      Evaluate<false>(map, *beams, current, -std::numeric_limits<double>::infinity(), cache).score;
-  int count = 1;
-  double ldelta = config_.lstep_m;
-  double adelta = config_.astep_rad;
-  int refinement = 0;
-  // After a round that moved, the move back to where it came from scores the old (lower) score
-  // and cannot be taken: skipping it changes nothing but saves one evaluation in six.
-  int skip = -1;
-  do {
-    if (best_score >= current_score) {
-      ++refinement;
-      ldelta *= 0.5;
-      adelta *= 0.5;
-      skip = -1;
-      if (beams != &fine && refinement >= coarse_refinements) {
-        // The fine steps: scores over the whole set from here on.
-        beams = &fine;
-        if (cache != nullptr) cache->Reset(beams);
-        current_score =
-            Evaluate<false>(map, fine, current, -std::numeric_limits<double>::infinity(), cache)
-                .score;
-        ++count;
-      }
-    }
-    best_score = current_score;
-    Pose2D best_local = current;
-    const Pose2D moves[6] = {
-        {current.x_m + ldelta, current.y_m, current.yaw_rad},
-        {current.x_m - ldelta, current.y_m, current.yaw_rad},
-        {current.x_m, current.y_m - ldelta, current.yaw_rad},
-        {current.x_m, current.y_m + ldelta, current.yaw_rad},
-        {current.x_m, current.y_m, current.yaw_rad + adelta},
-        {current.x_m, current.y_m, current.yaw_rad - adelta},
-    };
-    int taken = -1;
-    for (int m = 0; m < 6; ++m) {
-      if (m == skip) continue;
-      // Only a move scoring above current_score is taken: evaluations of the others may stop
-      // early (ScoreIfAbove), which changes no decision.
-      const double score = ScoreIfAbove(map, *beams, moves[m], current_score, cache);
-      ++count;
-      if (score > current_score) {
-        current_score = score;
-        best_local = moves[m];
-        taken = m;
-      }
-    }
-    // Moves come in opposite pairs (0, 1), (2, 3), (4, 5).
-    skip = taken >= 0 ? (taken ^ 1) : -1;
-    current = best_local;
-  } while (current_score > best_score || refinement < config_.iterations);
-  if (beams != &fine) {
-    best_score = Score(map, fine, current);
-    ++count;
-  }
-  current.yaw_rad = NormalizeAngleRad(current.yaw_rad);
-  best = current;
-  if (evaluations != nullptr) *evaluations = count;
-  return best_score;
-}
-
-Eigen::Matrix3d ScanMatcher::CostHessian(const OccupancyGrid& map, const BeamSet& beams,
-                                         const Pose2D& pose) const {
-  const std::array<double, 3> h = {config_.hessian_step_m, config_.hessian_step_m,
-                                   config_.hessian_step_rad};
-  auto cost = [&](double ex, double ey, double et) {
-    return -Score(map, beams, {pose.x_m + ex, pose.y_m + ey, pose.yaw_rad + et});
-  };
-  auto shifted = [&](int i, double si, int j, double sj) {
-    std::array<double, 3> e = {0.0, 0.0, 0.0};
-    e[static_cast<std::size_t>(i)] += si * h[static_cast<std::size_t>(i)];
-    e[static_cast<std::size_t>(j)] += sj * h[static_cast<std::size_t>(j)];
-    return cost(e[0], e[1], e[2]);
-  };
-  const double centre = cost(0.0, 0.0, 0.0);
-  Eigen::Matrix3d hessian;
-  for (int i = 0; i < 3; ++i) {
-    const double hi = h[static_cast<std::size_t>(i)];
-    hessian(i, i) = (shifted(i, 1.0, i, 0.0) - 2.0 * centre + shifted(i, -1.0, i, 0.0)) / (hi * hi);
-    for (int j = i + 1; j < 3; ++j) {
-      const double hj = h[static_cast<std::size_t>(j)];
-      const double v = (shifted(i, 1.0, j, 1.0) - shifted(i, 1.0, j, -1.0) -
-                        shifted(i, -1.0, j, 1.0) + shifted(i, -1.0, j, -1.0)) /
-                       (4.0 * hi * hj);
-      hessian(i, j) = v;
-      hessian(j, i) = v;
-    }
-  }
-  return hessian;
+double ScanMatcher::CachedScore(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose,
+                                WindowCache* cache) const {
+  return Evaluate<false>(map, beams, pose, -std::numeric_limits<double>::infinity(), cache).score;
 }
 
 }  // namespace doa::slam

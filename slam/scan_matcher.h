@@ -112,7 +112,9 @@ class ScanMatcher {
   const MatcherConfig& config() const { return config_; }
 
  private:
-  // The score loop; without the likelihood it stops once it cannot exceed `threshold`.
+  // The score; without the likelihood it stops once it cannot exceed `threshold`. Dispatches to
+  // one of two nearest-hit searches (kernel size 1 in float cells, or any kernel size and the
+  // free-cell check in metres), both summed by the one score loop of scan_matcher.cc.
   template <bool kWithLikelihood>
   ScoreAndLikelihood Evaluate(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose,
                               double threshold, WindowCache* cache = nullptr) const;
@@ -122,6 +124,9 @@ class ScanMatcher {
                                      WindowCache* cache) const;
   double ScoreIfAbove(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose,
                       double threshold, WindowCache* cache) const;
+  // Score() through the climb's cache.
+  double CachedScore(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose,
+                     WindowCache* cache) const;
   template <bool kWithLikelihood, int kFixedK, bool kCheckFree>
   ScoreAndLikelihood Evaluate(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose,
                               double threshold) const;
