@@ -6,8 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 
 namespace doa::slam {
 
@@ -27,36 +25,6 @@ double HessianSource::NormalisedDegeneracy(const UpdateRecord& update) {
 double HessianSource::FactorFor(const UpdateRecord& update) {
   const double f = NormalisedDegeneracy(update);
   return f > threshold_ ? f : 0.0;
-}
-
-Result<std::vector<DegeneracyLabel>> ReadDegeneracyLabels(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return Error{fmt::format("{}: cannot open labels file", path)};
-  std::vector<DegeneracyLabel> labels;
-  std::string line;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    if (line_no == 1 && line.rfind("stamp_s", 0) == 0) continue;  // header
-    std::replace(line.begin(), line.end(), ',', ' ');
-    std::istringstream fields(line);
-    double stamp_s = 0.0;
-    int degenerate = 0;
-    double ratio = 0.0;
-    if (!(fields >> stamp_s >> degenerate) || (degenerate != 0 && degenerate != 1) ||
-        !std::isfinite(stamp_s)) {
-      return Error{
-          fmt::format("{}:{}: expected `stamp_s,degenerate(0|1),eigen_ratio`", path, line_no)};
-    }
-    fields >> ratio;  // optional third column
-    labels.push_back(
-        {static_cast<std::int64_t>(std::llround(stamp_s * 1e9)), degenerate == 1, ratio});
-  }
-  std::stable_sort(labels.begin(), labels.end(),
-                   [](const auto& a, const auto& b) { return a.stamp_ns < b.stamp_ns; });
-  return labels;
 }
 
 OracleSource::OracleSource(std::vector<DegeneracyLabel> labels, double degenerate_factor,
@@ -117,16 +85,14 @@ std::vector<DegeneracySourceEntry> BuiltinDegeneracySources() {
   entries.push_back(
       {"oracle",
        [](const DegeneracySourceOptions& o) -> Result<std::unique_ptr<DegeneracySource>> {
-         if (o.labels_path.empty()) {
+         if (!o.oracle_labels.has_value()) {
            return Error{"the oracle source needs a labels file (labels.csv of a simulated run)"};
          }
          if (!(o.oracle_factor >= 0.0 && o.oracle_factor <= 1.0)) {
            return Error{fmt::format("oracle factor must be in [0, 1] (got {})", o.oracle_factor)};
          }
-         auto labels = ReadDegeneracyLabels(o.labels_path);
-         if (!labels.ok()) return labels.error();
          return std::unique_ptr<DegeneracySource>(
-             std::make_unique<OracleSource>(std::move(labels.value()), o.oracle_factor));
+             std::make_unique<OracleSource>(*o.oracle_labels, o.oracle_factor));
        },
        false});
   return entries;

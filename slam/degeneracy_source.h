@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -61,15 +62,13 @@ class HessianSource final : public DegeneracySource {
   double threshold_;
 };
 
-// One row of a simulator's labels.csv (docs/replay-format.md).
+// One row of a simulator's labels.csv (docs/replay-format.md). The filter does no file I/O: the
+// tools read the file with sim::ReadLabelsCsv (or label the simulator's frames directly).
 struct DegeneracyLabel {
   std::int64_t stamp_ns = 0;
   bool degenerate = false;
   double eigen_ratio = 0.0;
 };
-
-// Reads `stamp_s,degenerate,eigen_ratio` with a header line; rows sorted by stamp on return.
-Result<std::vector<DegeneracyLabel>> ReadDegeneracyLabels(const std::string& path);
 
 // Simulation only: a = degenerate_factor when the label nearest in time to the update says
 // degenerate, else 0. Labels further than max_gap_ns from the update count as not degenerate.
@@ -89,7 +88,8 @@ class OracleSource final : public DegeneracySource {
 // Construction parameters for any source, so a tool can build one from a name.
 struct DegeneracySourceOptions {
   double hessian_threshold = 0.7;
-  std::string labels_path;  // oracle
+  // oracle: the labels of the run, read by the caller; no value = no labels file given.
+  std::optional<std::vector<DegeneracyLabel>> oracle_labels;
   double oracle_factor = 0.9;
   double constant_factor = 1.0;  // constant
   std::string weights_path;      // network (nn/)

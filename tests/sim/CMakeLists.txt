@@ -2,7 +2,7 @@ doa_test(NAME sim_test
   SOURCES world_test.cc ray_caster_test.cc route_test.cc degeneracy_label_test.cc
           lidar_model_test.cc scenario_test.cc simulator_test.cc
   DEPS doa::sim)
-# Replay folders against the other modules' readers (drivers, CARMEN reader, the oracle's labels).
+# Replay folders against the other modules' readers (drivers, CARMEN reader).
 doa_test(NAME sim_replay_test SOURCES replay_test.cc DEPS doa::sim doa::slam doa::carmen)
 # doa-eval's ate and detection metrics (tools/eval/ate*, detection*).
 doa_test(NAME sim_eval_test SOURCES eval_metrics_test.cc DEPS doa::eval_sim)

@@ -16,7 +16,6 @@
 #include "sim/labels_csv.h"
 #include "sim/replay_reader.h"
 #include "sim/replay_writer.h"
-#include "slam/degeneracy_source.h"
 #include "tests/sim/sim_test_util.h"
 #include "tools/carmen/carmen_reader.h"
 
@@ -143,15 +142,10 @@ TEST_F(ReplayTest, FilesFollowTheReplayFormat) {
   EXPECT_GE(static_cast<double>(gt->size()) / (gt->back().stamp_s - gt->front().stamp_s), 99.9);
   EXPECT_NEAR(gt->front().pose.x_m, 1.2, 1e-9);
 
-  // labels.csv: one row per scan, readable by the filter's oracle reader too.
+  // labels.csv: one row per scan (doa-offline hands these rows to the oracle).
   auto labels = ReadLabelsCsv(d + "/labels.csv");
   ASSERT_TRUE(labels.ok()) << labels.error().message;
   EXPECT_EQ(labels->size(), summary_->scans);
-  auto oracle_labels = slam::ReadDegeneracyLabels(d + "/labels.csv");
-  ASSERT_TRUE(oracle_labels.ok()) << oracle_labels.error().message;
-  ASSERT_EQ(oracle_labels->size(), labels->size());
-  EXPECT_NEAR(static_cast<double>(oracle_labels->front().stamp_ns - labels->front().stamp_ns), 0.0,
-              1e3);
 
   // log.clf: one ROBOTLASER1 per scan with the scan's odometry, readable by the CARMEN reader.
   auto clf = carmen::CarmenReader::Open(d + "/log.clf");

@@ -1,11 +1,8 @@
 // The filter's edges: configuration (validation, TOML), degeneracy sources, map export and the
 // relations metric.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
-#include <cstdio>
-#include <fstream>
 #include <numbers>
 
 #include "common/source_paths.h"
@@ -167,11 +164,9 @@ TEST(DegeneracySources, HessianRuleNormalisesAndThresholds) {
 }
 
 TEST(DegeneracySources, OracleUsesTheNearestLabel) {
-  const std::string path = ::testing::TempDir() + "/labels" + std::to_string(::getpid()) + ".csv";
-  std::ofstream(path) << "stamp_s,degenerate,eigen_ratio\n1.0,0,0.1\n2.0,1,0.9\n3.0,0,0.2\n";
-  auto labels = ReadDegeneracyLabels(path);
-  ASSERT_TRUE(labels.ok()) << labels.error().message;
-  OracleSource oracle(labels.value(), 0.8);
+  // Out of order on purpose: the source sorts its labels.
+  OracleSource oracle(
+      {{3'000'000'000, false, 0.2}, {1'000'000'000, false, 0.1}, {2'000'000'000, true, 0.9}}, 0.8);
   UpdateRecord u;
   u.stamp_ns = 2'100'000'000;
   EXPECT_DOUBLE_EQ(oracle.FactorFor(u), 0.8);
@@ -179,11 +174,6 @@ TEST(DegeneracySources, OracleUsesTheNearestLabel) {
   EXPECT_DOUBLE_EQ(oracle.FactorFor(u), 0.0);
   u.stamp_ns = 90'000'000'000;  // far from every label
   EXPECT_DOUBLE_EQ(oracle.FactorFor(u), 0.0);
-  std::ofstream(path) << "stamp_s,degenerate,eigen_ratio\n1.0,yes,0.1\n";
-  auto bad = ReadDegeneracyLabels(path);
-  ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.error().message.find(":2:"), std::string::npos) << bad.error().message;
-  std::remove(path.c_str());
 }
 
 TEST(DegeneracySources, FactoryKnowsTheBuiltins) {
@@ -196,7 +186,14 @@ TEST(DegeneracySources, FactoryKnowsTheBuiltins) {
   EXPECT_TRUE(hessian.value()->needs_hessian);
   auto oracle = FindDegeneracySource(entries, "oracle");
   ASSERT_TRUE(oracle.ok());
-  EXPECT_FALSE(oracle.value()->make({}).ok());  // needs a labels file
+  EXPECT_FALSE(oracle.value()->make({}).ok());  // needs the labels (the caller reads the file)
+  DegeneracySourceOptions labelled;
+  labelled.oracle_labels = std::vector<DegeneracyLabel>{{1'000'000'000, true, 0.9}};
+  auto made = oracle.value()->make(labelled);
+  ASSERT_TRUE(made.ok()) << made.error().message;
+  UpdateRecord u;
+  u.stamp_ns = 1'000'000'000;
+  EXPECT_DOUBLE_EQ(made.value()->FactorFor(u), labelled.oracle_factor);
   auto unknown = FindDegeneracySource(entries, "magic");
   ASSERT_FALSE(unknown.ok());
   EXPECT_NE(unknown.error().message.find("off|constant|hessian|oracle"), std::string::npos);

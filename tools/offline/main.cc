@@ -79,6 +79,7 @@ int main(int argc, char** argv) {
   auto entry = slam::FindDegeneracySource(sources, opt.doa);
   if (!entry.ok()) return Fail(entry.error().message);
   if (entry.value()->needs_hessian) opt.filter.matcher.compute_hessian = true;
+  if (Status s = offline::LoadOracleLabels(opt); !s.ok()) return Fail(s.error().message);
   auto source = entry.value()->make(opt.source_options);
   if (!source.ok()) return Fail(source.error().message);
   std::unique_ptr<offline::CloudStatsRecorder> recorder;

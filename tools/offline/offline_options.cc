@@ -129,7 +129,7 @@ Result<Options> ParseOptions(int argc, char** argv) {
     } else if (flag == "--doa") {
       o.doa = v;
     } else if (flag == "--labels") {
-      o.source_options.labels_path = v;
+      o.labels_path = v;
     } else if (flag == "--weights") {
       o.source_options.weights_path = v;
     } else if (flag == "--engine") {
@@ -188,9 +188,8 @@ Result<Options> ParseOptions(int argc, char** argv) {
       return Error{
           fmt::format("{}: a replay folder needs log.clf (docs/replay-format.md)", folder)};
     }
-    if (o.source_options.labels_path.empty() &&
-        std::filesystem::exists(folder + "/labels.csv", ec)) {
-      o.source_options.labels_path = folder + "/labels.csv";
+    if (o.labels_path.empty() && std::filesystem::exists(folder + "/labels.csv", ec)) {
+      o.labels_path = folder + "/labels.csv";
     }
   }
   if (Status s = slam::ValidateFilterConfig(o.filter); !s.ok()) return s.error();

@@ -19,6 +19,7 @@ struct Options {
   std::uint64_t seed = 42;
   std::string doa = "off";
   std::string engine = "float";  // --engine for --doa network: float | fixed (nn/factor_source)
+  std::string labels_path;       // --labels: labels.csv for --doa oracle (read by LoadOracleLabels)
   slam::DegeneracySourceOptions source_options;
   slam::FilterConfig filter;
   std::size_t max_scans = 0;  // 0 = all
@@ -36,5 +37,9 @@ std::string Usage();
 // Sources selectable with --doa: the built-in ones plus those other modules add in
 // degeneracy_sources.cc (one line each).
 std::vector<slam::DegeneracySourceEntry> DegeneracySources();
+
+// --doa oracle: reads labels.csv (sim::ReadLabelsCsv) into source_options.oracle_labels; does
+// nothing for another source or without a labels file (the oracle's factory then says so).
+Status LoadOracleLabels(Options& options);
 
 }  // namespace doa::offline
