@@ -144,20 +144,6 @@ std::uint32_t SampleNormalSpace(std::uint32_t count, std::uint32_t cap, BeamSele
   return chosen;
 }
 
-void AddBeam(const LaserScan& scan, std::uint32_t scan_index, double free_back_m, double cell_m,
-             BeamSet& set) {
-  const double r = static_cast<double>(scan.range_m[scan_index]);
-  const double a = static_cast<double>(scan.angle_rad[scan_index]);
-  const double c = std::cos(a);
-  const double sn = std::sin(a);
-  const std::uint32_t k = set.count++;
-  set.hit_x[k] = r * c;
-  set.hit_y[k] = r * sn;
-  set.free_x[k] = (r - free_back_m) * c;
-  set.free_y[k] = (r - free_back_m) * sn;
-  set.SetHitCells(k, cell_m);
-}
-
 }  // namespace
 
 void SelectBeams(const LaserScan& scan, const RangeLimits& limits, const FilterConfig& config,
@@ -204,11 +190,11 @@ void SelectBeams(const LaserScan& scan, const RangeLimits& limits, const FilterC
   const auto cap = static_cast<std::uint32_t>(bc.match_beams);
   if (cap == 0 || kept <= cap) {
     for (std::uint32_t k = 0; k < kept; ++k)
-      AddBeam(scan, s.beam[s.kept[k]], free_back_m, config.delta_m, out.match);
+      out.match.Add(scan, s.beam[s.kept[k]], free_back_m, config.delta_m);
   } else {
     const std::uint32_t chosen = SampleNormalSpace(kept, cap, s);
     for (std::uint32_t j = 0; j < chosen; ++j) {
-      AddBeam(scan, s.beam[s.kept[s.order[j]]], free_back_m, config.delta_m, out.match);
+      out.match.Add(scan, s.beam[s.kept[s.order[j]]], free_back_m, config.delta_m);
     }
   }
   out.coarse.count = 0;

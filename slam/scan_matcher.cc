@@ -137,6 +137,20 @@ RangeLimits ResolveRangeLimits(const FilterConfig& config, const LaserScan& scan
   return limits;
 }
 
+void BeamSet::Add(const LaserScan& scan, std::uint32_t scan_index, double free_back_m,
+                  double cell_size_m) {
+  const double r = static_cast<double>(scan.range_m[scan_index]);
+  const double a = static_cast<double>(scan.angle_rad[scan_index]);
+  const double c = std::cos(a);
+  const double s = std::sin(a);
+  const std::uint32_t k = count++;
+  hit_x[k] = r * c;
+  hit_y[k] = r * s;
+  free_x[k] = (r - free_back_m) * c;
+  free_y[k] = (r - free_back_m) * s;
+  SetHitCells(k, cell_size_m);
+}
+
 void PrepareMatchBeams(const LaserScan& scan, const RangeLimits& limits, double delta_m,
                        double free_cell_ratio, int step, BeamSet& out) {
   out.count = 0;
@@ -147,15 +161,7 @@ void PrepareMatchBeams(const LaserScan& scan, const RangeLimits& limits, double 
     const double r = static_cast<double>(scan.range_m[i]);
     // GMapping skips r == 0 and r > usable range in the score; no-return (inf) and NaN too.
     if (!(r > 0.0) || !(r <= limits.max_urange_m)) continue;
-    const double a = static_cast<double>(scan.angle_rad[i]);
-    const double c = std::cos(a);
-    const double s = std::sin(a);
-    const std::uint32_t k = out.count++;
-    out.hit_x[k] = r * c;
-    out.hit_y[k] = r * s;
-    out.free_x[k] = (r - free_back_m) * c;
-    out.free_y[k] = (r - free_back_m) * s;
-    out.SetHitCells(k, delta_m);
+    out.Add(scan, i, free_back_m, delta_m);
   }
 }
 

@@ -30,6 +30,9 @@ struct BeamSet {
   double cell_m = 0.0;
   std::array<float, LaserScan::kMaxBeams> cell_x{};
   std::array<float, LaserScan::kMaxBeams> cell_y{};
+  // Appends the beam scan.range_m[scan_index] (the caller has checked its range), the free point
+  // free_back_m before the hit, the cells in cell_size_m.
+  void Add(const LaserScan& scan, std::uint32_t scan_index, double free_back_m, double cell_size_m);
   void SetHitCells(std::uint32_t k, double cell_size_m) {
     cell_m = cell_size_m;
     cell_x[k] = static_cast<float>(hit_x[k] / cell_size_m);
