@@ -92,9 +92,12 @@ constexpr double kCutoffMargin = 1e-6;
 // d²/σ and d2 · likelihood_scale the likelihood's d²/lsigma. The kernels differ in arithmetic
 // (float cells with NEON vs double metres with the free-cell check), the sums do not.
 // Without the likelihood it stops once it cannot exceed `threshold`.
+// Forced inline, with the kernels' lambdas: a call per beam would cost about 5 % of an update.
 template <bool kWithLikelihood, class NearestD2>
-ScoreAndLikelihood ScoreLoop(std::uint32_t count, double threshold, double score_scale,
-                             double likelihood_scale, double no_hit, NearestD2& nearest_d2) {
+[[gnu::always_inline]] inline ScoreAndLikelihood ScoreLoop(std::uint32_t count, double threshold,
+                                                           double score_scale,
+                                                           double likelihood_scale, double no_hit,
+                                                           NearestD2& nearest_d2) {
   double score = 0.0;
   double likelihood = 0.0;
   std::uint32_t matched = 0;
@@ -208,7 +211,7 @@ ScoreAndLikelihood ScanMatcher::EvaluateKernel1(const OccupancyGrid& map, const 
   const auto fc = static_cast<float>(c);
   const auto fs = static_cast<float>(s);
   Cell gather[12];  // a window across tiles, when there is no cache
-  auto nearest_d2 = [&](std::uint32_t b) {
+  auto nearest_d2 = [&](std::uint32_t b) __attribute__((always_inline)) {
     // The endpoint in cells from the origin cell: float is exact enough within a scan's reach
     // (a 25 m beam is 500 cells: 1.5 µm resolution), the cell index an integer add.
     const float hx = fx + (fc * beams.cell_x[b] - fs * beams.cell_y[b]);
@@ -264,7 +267,7 @@ ScoreAndLikelihood ScanMatcher::Evaluate(const OccupancyGrid& map, const BeamSet
   const int k = kFixedK >= 0 ? kFixedK : config_.kernel_size;
   const double delta = map.delta_m();
   const double mean_unit = map.delta_m() / 65536.0;
-  auto nearest_d2 = [&](std::uint32_t b) {
+  auto nearest_d2 = [&](std::uint32_t b) __attribute__((always_inline)) {
     const double hx = lp.x_m + c * beams.hit_x[b] - s * beams.hit_y[b];
     const double hy = lp.y_m + s * beams.hit_x[b] + c * beams.hit_y[b];
     const int ihx = map.CellIndex(hx);
