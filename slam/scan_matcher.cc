@@ -84,6 +84,7 @@ void FindWindow(const OccupancyGrid& map, int ihx, int ihy, Cell* gather, const 
     rows[r] = row;
   }
 }
+
 constexpr double kCutoffMargin = 1e-6;
 
 // The score loop of both search kernels (GMapping's score() and likelihoodAndScore()): per beam,
@@ -92,7 +93,8 @@ constexpr double kCutoffMargin = 1e-6;
 // d²/σ and d2 · likelihood_scale the likelihood's d²/lsigma. The kernels differ in arithmetic
 // (float cells with NEON vs double metres with the free-cell check), the sums do not.
 // Without the likelihood it stops once it cannot exceed `threshold`.
-// Forced inline, with the kernels' lambdas: a call per beam would cost about 5 % of an update.
+// Forced inline, with the kernels' lambdas: left to GCC -O2 they became a call per beam, 4.6 %
+// more instructions per update (callgrind, doa-slam-update-probe selection).
 template <bool kWithLikelihood, class NearestD2>
 [[gnu::always_inline]] inline ScoreAndLikelihood ScoreLoop(std::uint32_t count, double threshold,
                                                            double score_scale,
