@@ -88,10 +88,10 @@ void FindWindow(const OccupancyGrid& map, int ihx, int ihy, Cell* gather, const 
 constexpr double kCutoffMargin = 1e-6;
 
 // The score loop of both search kernels (GMapping's score() and likelihoodAndScore()): per beam,
-// nearest_d2(b) is the squared distance from its endpoint to the nearest mean hit point of its
-// search window, +∞ when there is none, in units where d2 · score_scale is the score's exponent
-// d²/σ and d2 · likelihood_scale the likelihood's d²/lsigma. The kernels differ in arithmetic
-// (float cells with NEON vs double metres with the free-cell check), the sums do not.
+// nearest_d2(b) is the squared distance (float or double) from its endpoint to the nearest mean
+// hit point of its search window, +∞ when there is none, in units where d2 · score_scale is the
+// score's exponent d²/σ and d2 · likelihood_scale the likelihood's d²/lsigma. The kernels differ in
+// arithmetic (float cells with NEON vs double metres with the free-cell check), the sums do not.
 // Without the likelihood it stops once it cannot exceed `threshold`.
 // Forced inline, with the kernels' lambdas: left to GCC -O2 they became a call per beam, 4.6 %
 // more instructions per update (callgrind, doa-slam-update-probe selection).
@@ -114,14 +114,15 @@ template <bool kWithLikelihood, class NearestD2>
       result.complete = false;
       return result;
     }
-    const double d2 = nearest_d2(b);
-    const bool found = d2 < std::numeric_limits<double>::infinity();
+    // float or double, as the kernel computes it: widened (exactly) only for a found beam.
+    const auto d2 = nearest_d2(b);
+    const bool found = d2 < std::numeric_limits<decltype(d2)>::infinity();
     if (found) {
-      score += kExp.ExpOfNegative(d2 * score_scale);
+      score += kExp.ExpOfNegative(static_cast<double>(d2) * score_scale);
       ++matched;
     }
     if constexpr (kWithLikelihood) {
-      likelihood += found ? -d2 * likelihood_scale : no_hit;
+      likelihood += found ? -static_cast<double>(d2) * likelihood_scale : no_hit;
     }
   }
   result.score = score;
@@ -250,8 +251,7 @@ ScoreAndLikelihood ScanMatcher::EvaluateKernel1(const OccupancyGrid& map, const 
       FindWindow(map, ihx, ihy, gather, rows);
       if (rows[0] != nullptr) d2 = internal::NearestMeanD2(rows, rx, ry);
     }
-    // Exact, and float's +∞ (no match) stays +∞.
-    return static_cast<double>(d2);
+    return d2;  // float: internal::kNoMatchD2 (+∞) when there is no match
   };
   // d2 is in cells²: the exponent d²/σ is d2 · delta² / σ.
   const double cell_area = map.delta_m() * map.delta_m();
