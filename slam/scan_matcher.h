@@ -30,6 +30,9 @@ struct BeamSet {
   double cell_m = 0.0;
   std::array<float, LaserScan::kMaxBeams> cell_x{};
   std::array<float, LaserScan::kMaxBeams> cell_y{};
+  // Appends the beam scan.range_m[scan_index] (the caller has checked its range), the free point
+  // free_back_m before the hit, the cells in cell_size_m.
+  void Add(const LaserScan& scan, std::uint32_t scan_index, double free_back_m, double cell_size_m);
   void SetHitCells(std::uint32_t k, double cell_size_m) {
     cell_m = cell_size_m;
     cell_x[k] = static_cast<float>(hit_x[k] / cell_size_m);
@@ -112,7 +115,9 @@ class ScanMatcher {
   const MatcherConfig& config() const { return config_; }
 
  private:
-  // The score loop; without the likelihood it stops once it cannot exceed `threshold`.
+  // The score; without the likelihood it stops once it cannot exceed `threshold`. Dispatches to
+  // one of two nearest-hit searches (kernel size 1 in float cells, or any kernel size and the
+  // free-cell check in metres), both summed by the one score loop of scan_matcher.cc.
   template <bool kWithLikelihood>
   ScoreAndLikelihood Evaluate(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose,
                               double threshold, WindowCache* cache = nullptr) const;
@@ -122,6 +127,9 @@ class ScanMatcher {
                                      WindowCache* cache) const;
   double ScoreIfAbove(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose,
                       double threshold, WindowCache* cache) const;
+  // Score() through the climb's cache.
+  double CachedScore(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose,
+                     WindowCache* cache) const;
   template <bool kWithLikelihood, int kFixedK, bool kCheckFree>
   ScoreAndLikelihood Evaluate(const OccupancyGrid& map, const BeamSet& beams, const Pose2D& pose,
                               double threshold) const;

@@ -63,8 +63,8 @@ Status ResolveLogFolder(Options& o) {
   if (!IsReplayFolder(folder) && !std::filesystem::exists(o.log_path, ec)) {
     return Error{fmt::format("{}: a replay folder needs log.clf (docs/replay-format.md)", folder)};
   }
-  if (o.source_options.labels_path.empty() && std::filesystem::exists(folder + "/labels.csv", ec)) {
-    o.source_options.labels_path = folder + "/labels.csv";
+  if (o.labels_path.empty() && std::filesystem::exists(folder + "/labels.csv", ec)) {
+    o.labels_path = folder + "/labels.csv";
   }
   return Status::Ok();
 }
@@ -98,7 +98,7 @@ std::optional<int> ParseOptions(int argc, char** argv, Options& o) {
   app.add_option("--seed", o.seed, "random seed")->capture_default_str();
   app.add_option("--doa", o.doa, "degeneracy source: off|constant|hessian|oracle|network")
       ->capture_default_str();
-  app.add_option("--labels", o.source_options.labels_path,
+  app.add_option("--labels", o.labels_path,
                  "labels.csv for --doa oracle (default: DIR/labels.csv of a replay folder)");
   app.add_option("--weights", o.source_options.weights_path, "weights file for --doa network");
   app.add_option("--engine", o.engine, "inference engine of --doa network")
