@@ -85,10 +85,10 @@ struct QueueConfig {
 
 // Where the degeneracy factor a comes from ([doa]); slam/degeneracy_source.h.
 struct DoaConfig {
-  std::string source = "off";  // "off" (a = 0: GMapping), "hessian" or "network"
+  std::string source = "network";  // "off" (a = 0: GMapping), "hessian" or "network"
   double hessian_threshold = 0.7;
   std::string weights = "/usr/share/doa-slamd/models/doa-agent.doaw";
-  std::string engine = "float";  // network engine: "float" or "fixed"
+  std::string engine = "fixed";  // network engine: "float" or "fixed"
 
   friend bool operator==(const DoaConfig&, const DoaConfig&) = default;
 };

@@ -154,7 +154,7 @@ TEST_P(DaemonFaults, GarbageAndSilenceOnTheLidarLine) {
   ASSERT_EQ(WaitForExit(pid, kRunTimeout), std::optional<int>(0));
 
   // During the silence: flagged, and the pose is dead reckoning from the last scan pose.
-  EXPECT_EQ(during["doa"], GetParam() ? "network" : "off");
+  EXPECT_EQ(during["doa"], GetParam() ? "network-fixed" : "off");  // the shipped engine
   EXPECT_EQ(during["lidar"], "silent");
   EXPECT_EQ(during["odometry"], "ok");
   EXPECT_EQ(during["state"], "degraded");

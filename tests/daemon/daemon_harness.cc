@@ -21,6 +21,7 @@ namespace doa::daemon::testing {
 DaemonConfig SmallTestConfig() {
   Result<DaemonConfig> config = ParseConfig(
       "[slam]\nparticles = 8\nlinear_update_m = 0.2\nangular_update_rad = 0.2\n"
+      "[doa]\nsource = \"off\"\n"
       "[output]\nmap_save_period_s = 0.0\nstatus_period_s = 0.2\n"
       "[realtime]\nmlockall = false\n"
       "[daemon]\nlog_level = \"warn\"\nshutdown_timeout_s = 20.0\n",

@@ -18,7 +18,8 @@
 
 namespace doa::daemon::testing {
 
-// A small, fast filter for tests: few particles, decimated beams, updates every 0.2 m / 0.2 rad.
+// A small, fast filter for tests: few particles, decimated beams, updates every 0.2 m / 0.2 rad,
+// DOA off (8 particles; the network needs 30).
 DaemonConfig SmallTestConfig();
 // The same with DOA on: 30 particles (the network's input) and the shipped agent
 // (`[doa] source = "network"`, nn/models/doa-agent.doaw of this checkout).
