@@ -84,10 +84,6 @@ std::string CheckReal(std::string& text) {
   return {};
 }
 
-// GCC 12 sees a possible null std::function inside CLI11's vector insert of a Validator
-// (-Wnull-dereference, inlined from libstdc++): a false positive that -Werror would make fatal.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wnull-dereference"
 void Prepare(CLI::App& app) {
   if (!std::dynamic_pointer_cast<Formatter>(app.get_formatter())) {
     app.formatter(std::make_shared<Formatter>());
@@ -110,7 +106,6 @@ void Prepare(CLI::App& app) {
   }
   for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) Prepare(*sub);
 }
-#pragma GCC diagnostic pop
 
 // The subcommand the parser reached (the app itself when none).
 const CLI::App& Deepest(const CLI::App& app) {
