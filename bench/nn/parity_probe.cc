@@ -8,8 +8,9 @@
 //      engine before issue 6) or as the engine's int16 (dequantised from QuantizeNetwork), the
 //      sigmoid table; the input rounded at int16 per feature group (p_z x, p_z y, p_u x, p_u y,
 //      with each group's largest |value|) and all of it at steps 2^4, 2^8, 2^12 finer (the
-//      engine's input is int32 at s_input · 2^-8 since session 12) — and the real fixed engine,
-//      which combines them all. "activation inputs int16" is the int16 input of the engine
+//      engine's input is int32 at s_input · 2^-8 since the retrain of
+//      docs/experiments/2026-12-22-training-eight-seeds-long-stage2.md) — and the real fixed
+//      engine, which combines them all. "activation inputs int16" is the int16 input of the engine
 //      before that change.
 #include <algorithm>
 #include <array>

@@ -44,22 +44,25 @@ struct PpoConfig {
   // KL to the batch's old policy exceeds 1.5·target_kl, before its step (the usual PPO
   // safeguard). 0: off, every epoch runs (the paper's setting, the shipped weights). Why: with a
   // fixed learning rate the same logit step is a larger policy change the smaller the
-  // exploration σ; late in a stage the median KL per batch reached 0.1–0.5 (nn/train/README.md
-  // "Tried in session 17").
+  // exploration σ; late in a stage the median KL per batch reached 0.1–0.5
+  // (docs/experiments/2026-12-21-training-what-limits-the-corridor-a.md).
   double target_kl = 0.0;
   // > 0: the loss gains mean(relu(|μ| − logit_bound)²), a soft wall on the policy's mean logit
   // (|μ| ≤ 4.6 is a ∈ [0.01, 0.99]). 0: off (the shipped weights). Why: Adam's steps do not
   // shrink with the gradient, so once a scene's a is near 0 the logit keeps walking away
-  // (μ ≈ −7 within 50 episodes in session 18's RGG run), where the sigmoid's slope a(1 − a) and
-  // σ's exploration no longer reach any a that earns more; a scene that shares those features
-  // (the frozen backbone) is then stuck at a ≈ 0 (nn/train/README.md "Tried in session 18").
+  // (μ ≈ −7 within 50 episodes in the RGG run of
+  // docs/experiments/2026-12-22-training-probe-and-regret-reward.md), where the sigmoid's
+  // slope a(1 − a) and σ's exploration no longer reach any a that earns more; a scene that shares those
+  // features (the frozen backbone) is then stuck at a ≈ 0
+  // (docs/experiments/2026-12-22-training-probe-and-regret-reward.md).
   double logit_bound = 0.0;
   // kScene / kLabel: every group's advantages get mean 0 and standard deviation 1 on their own.
   // Why: with one normalisation per batch the corridors' regret advantages (O(1) on labelled
   // updates) dwarf a feature-rich scene's action-cost advantages (O(0.1)), so the shared
-  // features follow the corridors to a ≈ 1 everywhere (nn/train/README.md "Tried in session 18",
-  // RGG-MIX); per group each kind of update pulls with the same weight. The labels only weight
-  // the loss; the policy's input stays the particle clouds.
+  // features follow the corridors to a ≈ 1 everywhere
+  // (docs/experiments/2026-12-22-training-probe-and-regret-reward.md, RGG-MIX); per group each kind
+  // of update pulls with the same weight. The labels only weight the loss; the policy's input stays
+  // the particle clouds.
   AdvantageGroups advantage_groups = AdvantageGroups::kBatch;
   bool use_critic = true;
   // The critic head predicts V·(1 − γ): returns of ~1/(1 − γ) rewards stay O(1) for the head.

@@ -124,8 +124,8 @@ RewardTerms ComputeReward(const RewardConfig& config, const slam::UpdateRecord& 
       t.error = config.beta_error * std::exp(-t.chosen_error_m / config.error_scale_m);
       // The same label gate as the gain: off the labelled-degenerate updates the regret is 0
       // and only the action cost acts (a mix of p_u and p_z is often better than either end in
-      // a feature-rich scene, so the ungated regret asks for a ≈ 0.5 there; README "Tried in
-      // session 18").
+      // a feature-rich scene, so the ungated regret asks for a ≈ 0.5 there;
+      // docs/experiments/2026-12-22-training-probe-and-regret-reward.md).
       const double regret_units = t.regret_m / config.regret_scale_m;
       const double shaped =
           config.regret_log ? std::log1p(std::max(regret_units, 0.0)) : std::tanh(regret_units);

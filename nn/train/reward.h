@@ -26,7 +26,8 @@
 //             shipped agent's reward): a fusion that moves the particles by a few millimetres
 //             toward the truth earns nothing. Why: under the exploring policy such millimetre
 //             gains credit fusing in feature-rich scenes (gain term 0.57–0.62 > 0.5 of a = 0),
-//             where a steady a costs over a whole run (nn/train/README.md "Tried in session 14").
+//             where a steady a costs over a whole run
+//             (docs/experiments/2026-12-15-training-input-scale-worn-odometry-action-cost.md).
 //   labelled  with gain_only_when_degenerate the gain counts only on updates whose revolution
 //             the simulator labels degenerate; elsewhere it is the neutral 0.5 and only the
 //             action cost acts, so the feature-rich optimum is a = 0 whatever the millimetre
@@ -39,8 +40,9 @@
 //             a = 0.9 and 0.99 (54.8 / 52.9 mm per update) while the error after 200 updates
 //             halves (3.9 → 2.1 m; 600 updates of the featureless corridor: 18.9 → 4.8 m) —
 //             what a ≈ 1 buys is which particles survive the later resamplings, which only the
-//             error itself sees (nn/train/README.md "Tried in session 17"). Its credit spans
-//             many updates, so it is meant to be used with GAE (--gae-lambda).
+//             error itself sees
+//             (docs/experiments/2026-12-21-training-what-limits-the-corridor-a.md). Its credit
+//             spans many updates, so it is meant to be used with GAE (--gae-lambda).
 //   regret    −β_regret·tanh(ρ / regret_scale_m), ρ = e_chosen − min(e_u, e_z) (0 by default),
 //             e_u = mean_i |p_u,i − x_true|, e_z = mean_i |p_z,i − x_true|: how much worse the
 //             kept cloud is than the better of the two clouds this update offered. p_u is what
@@ -51,21 +53,24 @@
 //             the action did, and a 0.9 and a 0.99 differ by 0.09·d in a term of size d. The regret
 //             ≈ (1 − a)·d in a stagnating corridor and ≈ a·d' where the matcher is right: it goes
 //             to 0 at the better end, so a small scale resolves 0.9 from 0.99 (5 mm against 0.5 mm
-//             per update) without saturating there, and it needs no label (nn/train/README.md
-//             "Tried in session 18"). Negative ρ (a mix better than both ends) earns a bonus. Gated
-//             by the labels like the gain when gain_only_when_degenerate is set (0 elsewhere).
+//             per update) without saturating there, and it needs no label
+//             (docs/experiments/2026-12-22-training-probe-and-regret-reward.md). Negative ρ (a mix
+//             better than both ends) earns a bonus. Gated by the labels like the gain when
+//             gain_only_when_degenerate is set (0 elsewhere).
 //   log shape with regret_log the regret term is −β_regret·ln(1 + max(ρ, 0) / regret_scale_m)
 //             instead (off by default). Why: in a stagnating corridor ρ ≈ (1 − a)·d, so its slope
 //             in a is β/(1 − a + scale/d) — it grows toward a = 1 and, times the sigmoid's slope
 //             a(1 − a), pulls the logit with a constant force up to a ≈ 1 − scale/d, where the
 //             tanh had flattened: agents at a ≈ 0.985 in the featureless corridor still lost
-//             2.3–6.2 m over 1070 updates, a = 1.000 lost 0.7 m (nn/train/README.md "Tried in
-//             session 19"). No bonus for ρ < 0.
+//             2.3–6.2 m over 1070 updates, a = 1.000 lost 0.7 m
+//             (docs/experiments/2026-12-22-training-per-label-advantages-log-regret.md). No bonus
+//             for ρ < 0.
 //   cost gate with cost_only_when_not_degenerate the action cost counts only on updates the
 //             simulator labels not degenerate (off by default: every update). Why: on labelled
 //             updates the cost works against the regret, and a cost large enough to take a
 //             feature-rich scene to a ≈ 0 took the corridors down with it (0.4: corridors
-//             a 0.08 after 100 episodes; nn/train/README.md "Tried in session 19"); gated, each
+//             a 0.08 after 100 episodes;
+//             docs/experiments/2026-12-22-training-per-label-advantages-log-regret.md); gated, each
 //             label's updates see one pull only.
 // The policy's input stays the particle clouds; only the reward sees the ground truth.
 #pragma once

@@ -28,7 +28,7 @@ struct StageConfig {
   // > 0: this stage's Adam learning rate instead of PpoConfig::learning_rate. Why: at the
   // paper's 0.002 a stage-2 batch moved every scene's a together by 0.3–0.5 (KL up to 0.6 per
   // batch even with --target-kl), so where a run stopped decided the agent
-  // (nn/train/README.md "Tried in session 19").
+  // (docs/experiments/2026-12-22-training-per-label-advantages-log-regret.md).
   double learning_rate = 0.0;
 };
 

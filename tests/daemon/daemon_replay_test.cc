@@ -285,7 +285,7 @@ TEST(DaemonReplay, PtyAndCandumpMatchTheLosslessReplay) {
   // Real time leaves room for a revolution or two to be cut differently at the start and end,
   // or dropped (and counted) when a sanitizer makes the filter slower than the lidar. Under
   // qemu-user on the CI machine 31–35 of the 36 revolutions arrive (measured over 7 runs in
-  // session 15; natively all of them), so up to 6 (1 s of the 3 s run) may be missing.
+  // 2026-12; natively all of them), so up to 6 (1 s of the 3 s run) may be missing.
   EXPECT_GE(actual.size() + 6, expected.size());
   EXPECT_GE(compared + 6, expected.size());
   EXPECT_LE(compared, expected.size() + 2) << "revolutions were split: the daemon was starved";

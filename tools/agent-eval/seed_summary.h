@@ -1,7 +1,8 @@
 // The evaluation over several simulator seeds. A scenario's ATE is chaotic in the seed: on the
-// office the same agent measured −42 % … +20 % against GMapping on six seeds (session 20), so a
-// target judged on one seed judges the seed. The summary pools the seeds: the change of the mean
-// ATE against `off`'s mean ATE over the same seeds, and the per-seed range beside it.
+// office the same agent measured −42 % … +20 % against GMapping on six seeds
+// (docs/experiments/2026-12-22-training-eight-seeds-long-stage2.md), so a target judged on one seed
+// judges the seed. The summary pools the seeds: the change of the mean ATE against `off`'s mean ATE
+// over the same seeds, and the per-seed range beside it.
 #pragma once
 
 #include <cstddef>
