@@ -52,8 +52,8 @@ struct PpoConfig {
   // shrink with the gradient, so once a scene's a is near 0 the logit keeps walking away
   // (μ ≈ −7 within 50 episodes in the RGG run of
   // docs/experiments/2026-12-22-training-probe-and-regret-reward.md), where the sigmoid's
-  // slope a(1 − a) and σ's exploration no longer reach any a that earns more; a scene that shares those
-  // features (the frozen backbone) is then stuck at a ≈ 0
+  // slope a(1 − a) and σ's exploration no longer reach any a that earns more; a scene that shares
+  // those features (the frozen backbone) is then stuck at a ≈ 0
   // (docs/experiments/2026-12-22-training-probe-and-regret-reward.md).
   double logit_bound = 0.0;
   // kScene / kLabel: every group's advantages get mean 0 and standard deviation 1 on their own.
