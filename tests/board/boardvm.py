@@ -77,6 +77,8 @@ class Board:
         self.monitor_path = os.path.join(workdir, "monitor.sock")
         self.proc = None
         self.serial = None
+        self.guest_wrote_bytes = 0  # bytes the guest wrote to /dev/ttyUSB0 (read and dropped)
+        self.guest_wrote_head = ""
         self.board_lines = []
         self._lines = queue.Queue()
         self._listener = None
@@ -153,7 +155,27 @@ class Board:
             self.serial.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 1 << 16)
             # A guest that stops reading the tty back-pressures the socket: fail, never hang.
             self.serial.settimeout(20.0)
+            # What the guest writes to the adapter (tty echo while a port is being opened, the
+            # tests' writes) must be read: QEMU writes it to this socket while holding its big
+            # lock, so a socket that fills freezes the whole emulator (and with it the feed).
+            self._drain = threading.Thread(target=self._drain_serial, daemon=True)
+            self._drain.start()
         return self
+
+    def _drain_serial(self):
+        sock = self.serial
+        while sock is not None:
+            try:
+                data = sock.recv(65536)
+            except socket.timeout:
+                continue
+            except OSError:
+                return
+            if not data:
+                return
+            if not self.guest_wrote_head:
+                self.guest_wrote_head = data[:16].hex()
+            self.guest_wrote_bytes += len(data)
 
     def _read_console(self):
         with open(self.console_log_path, "w", encoding="utf-8", errors="replace") as log:
@@ -257,6 +279,19 @@ class Board:
         text = out.decode(errors="replace").replace("\r", "")
         return "\n".join(l for l in text.splitlines()[1:] if not l.startswith("(qemu)")).strip()
 
+    def liveness(self, window_s=3.0):
+        """Whether QEMU's monitor answers and the guest still writes its console: what tells a
+        stuck guest task, a frozen guest and a frozen emulator apart when a feed stalls."""
+        lines_before = len(self.board_lines)
+        try:
+            status = self.monitor("info status", timeout_s=window_s) or "no answer"
+        except (socket.timeout, OSError) as error:
+            status = f"no answer ({error})"
+        time.sleep(window_s)
+        return (f"qemu monitor: {status!r}; guest console lines in the last {window_s:.0f} s: "
+                f"{len(self.board_lines) - lines_before}; the guest wrote "
+                f"{self.guest_wrote_bytes} B to the adapter")
+
     # --- serial feed ----------------------------------------------------------------------------
     def feed(self, schedule, start_monotonic, stop=None):
         """Writes (time_offset_s, bytes) chunks at start + offset until the schedule ends or the
@@ -276,7 +311,7 @@ class Board:
                 self.serial.sendall(chunk)
             except (socket.timeout, OSError) as error:
                 raise BoardError(f"the guest stopped reading /dev/ttyUSB0 after {sent} bytes "
-                                 f"({error})") from error
+                                 f"({error}); {self.liveness()}") from error
             sent += len(chunk)
         return sent, max_late_s
 

@@ -61,6 +61,25 @@ class ScheduleTest(unittest.TestCase):
         self.assertAlmostEqual(chunks[-1][0], 1.0)
 
 
+class ClockStepSilenceTest(unittest.TestCase):
+    @staticmethod
+    def samples(states):
+        return [{"t_s": f"{t:.2f}", "lidar": lidar, "odometry": "ok"} for t, lidar in states]
+
+    def test_a_silence_starting_at_the_step_lasts_until_the_inputs_are_back(self):
+        s = self.samples([(9.5, "ok"), (10.2, "silent"), (10.9, "silent"), (11.6, "silent"),
+                          (12.3, "ok"), (13.0, "silent")])
+        self.assertAlmostEqual(hil.silence_after(s, 10.0), 11.6)
+
+    def test_a_blip_seconds_after_the_step_is_not_the_step(self):
+        s = self.samples([(10.3, "ok"), (11.0, "ok"), (11.7, "ok"), (13.1, "silent"),
+                          (13.8, "silent")])
+        self.assertEqual(hil.silence_after(s, 10.0), 10.0)
+
+    def test_no_samples_after_the_step_is_no_silence(self):
+        self.assertEqual(hil.silence_after(self.samples([(9.0, "silent")]), 10.0), 10.0)
+
+
 class TruncateReplayTest(unittest.TestCase):
     def test_every_file_is_cut_at_the_same_stamp(self):
         origin = 1_700_000_000_000_000_000

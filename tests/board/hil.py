@@ -453,6 +453,8 @@ class Run:
                                                       if k != "_words") +
                         (" " + " ".join(fields["_words"]) if fields["_words"] else ""))
             board.wait_poweroff(guest_deadline)
+            log(f"host: the guest wrote {board.guest_wrote_bytes} B to /dev/ttyUSB0 (read and "
+                f"dropped, as a lidar ignores them; first bytes {board.guest_wrote_head or '-'})")
             board.extract_results(os.path.join(self.work, "out"))
 
     def feed_probe(self, board):
@@ -708,9 +710,8 @@ class Run:
             # Measured: the step can cost one odometry sample (a frame queued across the step is
             # stamped at its read time, the next at its kernel stamp, earlier) and a blip of
             # "odometry silent" on the emulated board; the inputs must be ok again within 1.5 s.
-            silent = [x for x in samples if t_step <= float(x["t_s"]) <= t_step + 4.0 and
-                      (x.get("odometry") == "silent" or x.get("lidar") == "silent")]
-            last_silent = max((float(x["t_s"]) for x in silent), default=t_step)
+            last_silent = silence_after(samples, t_step)
+            silent = last_silent > t_step
             rows["clock-step"] = {"step_s": clock.get("step_s"),
                                   "odometry_rejected_added": rejected - rejected0,
                                   "silent_for_s": last_silent - t_step if silent else 0.0}
@@ -764,6 +765,22 @@ class Run:
         log(f"result={verdict} steps={','.join(self.args.steps)} failures={len(self.failures)} "
             f"elapsed_s={elapsed:.1f} work={self.work}")
         return 0 if not self.failures else 1
+
+
+def silence_after(samples, t_step, starts_within_s=1.0):
+    """The last sample time of the run of silent fault-status samples (odometry or lidar) that
+    starts within `starts_within_s` after t_step; t_step when there is none. The silence a
+    wall-clock step causes starts at the step; a later blip is the emulator stalling under host
+    load (the office run shows 0.5-0.9 s ones too: lidar_restamp_max_ms), not the step."""
+    last_silent = t_step
+    for x in sorted((x for x in samples if float(x["t_s"]) >= t_step),
+                    key=lambda x: float(x["t_s"])):
+        t = float(x["t_s"])
+        if x.get("odometry") == "silent" or x.get("lidar") == "silent":
+            last_silent = t
+        elif t > t_step + starts_within_s or last_silent > t_step:
+            break
+    return last_silent
 
 
 def main():
