@@ -48,6 +48,9 @@ enum class WaitResult : std::uint8_t { kReady, kTimeout, kWoken, kHangup, kError
 struct WaitOutcome {
   WaitResult result = WaitResult::kTimeout;
   int error = 0;  // errno for kError
+  // kReady with POLLHUP/POLLERR/POLLNVAL beside the data: a tty whose device went away reports
+  // readable (its read returns 0) together with the hang-up.
+  bool hangup = false;
 };
 
 // Waits until `fd` has `events` (POLLIN / POLLOUT), the wakeup fires, or `timeout` passes.
@@ -72,8 +75,9 @@ inline WaitOutcome WaitForFd(int fd, short events, const WakeupEvent& wakeup,
       if (MonotonicNowNs() >= deadline_ns) return {WaitResult::kTimeout, 0};
       continue;
     }
-    if ((fds[1].revents & events) != 0) return {WaitResult::kReady, 0};
-    if ((fds[1].revents & (POLLHUP | POLLERR | POLLNVAL)) != 0) return {WaitResult::kHangup, 0};
+    const bool hangup = (fds[1].revents & (POLLHUP | POLLERR | POLLNVAL)) != 0;
+    if ((fds[1].revents & events) != 0) return {WaitResult::kReady, 0, hangup};
+    if (hangup) return {WaitResult::kHangup, 0};
   }
 }
 

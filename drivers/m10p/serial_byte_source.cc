@@ -81,9 +81,14 @@ Status SerialByteSource::OpenPort() {
   }
   int fd = -1;
   if ((rc = sp_get_port_handle(port, &fd)) != SP_OK || fd < 0) return fail("port handle", rc);
+  // Bytes that arrived between open() and raw mode went through the cooked line discipline
+  // (and were echoed back to the lidar): drop them and the echo not yet sent; the decoder
+  // resynchronises on the next packet header.
+  if ((rc = sp_flush(port, SP_BUF_BOTH)) != SP_OK) return fail("flush", rc);
   port_ = port;
   fd_ = fd;
   backoff_ = options_.reopen_initial_backoff;
+  empty_reads_in_a_row_ = 0;
   return Status::Ok();
 }
 
@@ -148,11 +153,25 @@ Result<ByteRead> SerialByteSource::Read(std::span<std::uint8_t> buffer,
   const std::int64_t stamp_ns = MonotonicNowNs();  // right after the read, before parsing
   if (n > 0) {
     stats_.bytes += static_cast<std::uint64_t>(n);
+    empty_reads_in_a_row_ = 0;
     return ByteRead{ReadStatus::kData, static_cast<std::size_t>(n), stamp_ns};
   }
-  // Readable but nothing to read is how a vanished USB adapter looks; errors likewise.
-  return Disconnect(n == 0 ? "readable but no data: device gone"
-                           : LibraryError(static_cast<sp_return>(n)));
+  if (n < 0) return Disconnect(LibraryError(static_cast<sp_return>(n)));
+  // Readable with nothing to read: a vanished USB adapter (its tty is hung up: POLLHUP comes
+  // with it), or a spurious wake-up, which closing and reopening would turn into lost scans.
+  // Without a hang-up only a run of them over ~0.1 s (each followed by a 10 ms pause, so a port
+  // that stays readable does not spin) counts as the device gone.
+  constexpr int kEmptyReadsMeaningGone = 10;
+  constexpr std::chrono::milliseconds kEmptyReadPause{10};
+  if (wait.hangup) return Disconnect("hang-up");
+  ++stats_.empty_reads;
+  if (++empty_reads_in_a_row_ >= kEmptyReadsMeaningGone) {
+    return Disconnect("readable but no data for 0.1 s: device gone");
+  }
+  if (io::WaitForFd(-1, POLLIN, wakeup_, kEmptyReadPause).result == io::WaitResult::kWoken) {
+    return ByteRead{ReadStatus::kShutdown, 0, MonotonicNowNs()};
+  }
+  return ByteRead{ReadStatus::kTimeout, 0, stamp_ns};
 }
 
 Status SerialByteSource::Write(std::span<const std::uint8_t> bytes) {

@@ -33,6 +33,9 @@ struct SerialPortStats {
   std::uint64_t disconnects = 0;  // the device vanished or failed
   std::uint64_t reopen_attempts = 0;
   std::uint64_t reopens = 0;  // successful reopens after a disconnect
+  // poll() said readable, the read returned nothing and no hang-up came with it: not a
+  // disconnect on its own (a vanished USB adapter's tty reports the hang-up with it).
+  std::uint64_t empty_reads = 0;
 };
 
 class SerialByteSource final : public ByteSource {
@@ -62,6 +65,7 @@ class SerialByteSource final : public ByteSource {
   int fd_ = -1;
   std::int64_t next_reopen_ns_ = 0;
   std::chrono::milliseconds backoff_;
+  int empty_reads_in_a_row_ = 0;
   SerialPortStats stats_;
   io::WakeupEvent wakeup_;
 };
