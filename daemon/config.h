@@ -108,7 +108,7 @@ struct OutputConfig {
   // Odometry-extrapolated pose stream rate (the odometry arrives at 50 Hz).
   double odometry_pose_rate_hz = 50.0;
   // After an unclean stop (crash, kill, power loss: no clean-stop mark), continue from the
-  // newest saved map and pose (daemon/README.md "Runs and resume"). A clean stop starts anew.
+  // newest saved map and pose (docs/daemon/runs-and-resume.md). A clean stop starts anew.
   bool resume = true;
   // Run folders kept under state_dir/runs (the oldest are removed at start-up).
   std::int64_t keep_runs = 20;

@@ -1,7 +1,7 @@
 // The [liveview] server: Foxglove Studio (or any Foxglove WebSocket client) connects to the
 // robot and sees the map, the pose, the scan, the particle cloud, the factor a and the health
-// line live; a browser gets the status page from the same port. See daemon/README.md "Live
-// view" for the channels.
+// line live; a browser gets the status page from the same port. See
+// docs/daemon/live-view.md for the channels.
 //
 // It reads what the control socket reads and never makes the SLAM thread wait: the SLAM thread
 // only stores each scan's result, scan and particle poses into a seqlock (OnScan); the I/O

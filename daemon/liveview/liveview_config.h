@@ -1,5 +1,5 @@
-// [liveview]: the Foxglove WebSocket live view and the status page (daemon/README.md "Live
-// view"). Off by default. The reader is in liveview_config.cc.
+// [liveview]: the Foxglove WebSocket live view and the status page (docs/daemon/live-view.md). Off
+// by default. The reader is in liveview_config.cc.
 #pragma once
 
 #include <cstdint>

@@ -1,4 +1,4 @@
-// [record]: what the daemon writes to MCAP recordings (daemon/README.md "Recording and replay").
+// [record]: what the daemon writes to MCAP recordings (docs/daemon/recording.md).
 // Off by default. The reader is in record_config.cc, beside the other tables' readers.
 #pragma once
 

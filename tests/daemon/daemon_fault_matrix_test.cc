@@ -1,4 +1,4 @@
-// The native rows of the fault matrix (daemon/README.md "Fault matrix"): clients that never read
+// The native rows of the fault matrix (docs/daemon/testing.md "Fault matrix"): clients that never read
 // or flood commands, odometer faults, CAN bursts at bus speed, a disk that fills during saves,
 // SIGTERM under load. Each forks the daemon on a tiny replay and prints one "fault-matrix:" line
 // (what happened, what was lost, how long until the pose was good again) that the README quotes.
