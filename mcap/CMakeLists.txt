@@ -3,7 +3,7 @@
 # for the drivers, the replay-folder converter; doa_mcap_offline: scans with odometry for
 # doa-offline). README.md beside this file.
 doa_library(NAME doa_mcap
-  SOURCES mcap_writer.cc mcap_reader.cc compression.cc
+  SOURCES mcap_writer.cc mcap_reader.cc reader_input.cc compression.cc
   PUBLIC_DEPS doa::common ZLIB::ZLIB
   DEPS PkgConfig::ZSTD)
 

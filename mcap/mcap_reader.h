@@ -19,6 +19,8 @@
 
 namespace doa::mcap {
 
+class ReaderInput;  // mcap/reader_input.h: where the bytes come from (a file or memory)
+
 struct ReaderOptions {
   // Largest record (and decompressed chunk) accepted: bounds memory on hostile input.
   std::uint64_t max_record_bytes = 256ULL << 20;
@@ -67,11 +69,9 @@ class McapReader {
   const std::string& library() const { return library_; }
   const std::string& source_name() const { return source_name_; }
 
-  // Where the bytes come from (a file or memory); public for the .cc's implementations.
-  class Input;
-
  private:
-  McapReader(std::unique_ptr<Input> input, std::string source_name, const ReaderOptions& options);
+  McapReader(std::unique_ptr<ReaderInput> input, std::string source_name,
+             const ReaderOptions& options);
   Status ReadMagic();
   // Reads the next top-level record into record_; false at the end of the input.
   Result<bool> ReadRecord();
@@ -87,7 +87,7 @@ class McapReader {
   void EndTruncated(std::string note);
   bool Wanted(const Channel& channel) const;
 
-  std::unique_ptr<Input> input_;
+  std::unique_ptr<ReaderInput> input_;
   std::string source_name_;
   ReaderOptions options_;
   std::optional<Error> error_;
