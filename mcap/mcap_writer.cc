@@ -17,6 +17,26 @@ std::string Errno(const std::string& what, const std::string& path) {
   return what + " " + path + ": " + std::strerror(errno);
 }
 
+// A Schema / Channel record: the same bytes in the data section and in the summary.
+void WriteSchemaRecord(ByteWriter& out, const Schema& schema) {
+  const std::size_t record = out.BeginRecord(Opcode::kSchema);
+  out.U16(schema.id);
+  out.String(schema.name);
+  out.String(schema.encoding);
+  out.String(schema.data);
+  out.FinishRecord(record);
+}
+
+void WriteChannelRecord(ByteWriter& out, const Channel& channel) {
+  const std::size_t record = out.BeginRecord(Opcode::kChannel);
+  out.U16(channel.id);
+  out.U16(channel.schema_id);
+  out.String(channel.topic);
+  out.String(channel.message_encoding);
+  out.Map(channel.metadata);
+  out.FinishRecord(record);
+}
+
 }  // namespace
 
 McapWriter::McapWriter(int fd, std::string path, const WriterOptions& options)
@@ -66,12 +86,7 @@ Result<std::uint16_t> McapWriter::AddSchema(const std::string& name, const std::
   Schema schema{static_cast<std::uint16_t>(schemas_.size() + 1), name, encoding, data};
   std::vector<std::uint8_t> bytes;
   ByteWriter out(bytes);
-  const std::size_t record = out.BeginRecord(Opcode::kSchema);
-  out.U16(schema.id);
-  out.String(schema.name);
-  out.String(schema.encoding);
-  out.String(schema.data);
-  out.FinishRecord(record);
+  WriteSchemaRecord(out, schema);
   if (Status s = Append(bytes); !s) return s.error();
   schemas_.push_back(std::move(schema));
   return schemas_.back().id;
@@ -88,13 +103,7 @@ Result<std::uint16_t> McapWriter::AddChannel(std::uint16_t schema_id, const std:
                   metadata};
   std::vector<std::uint8_t> bytes;
   ByteWriter out(bytes);
-  const std::size_t record = out.BeginRecord(Opcode::kChannel);
-  out.U16(channel.id);
-  out.U16(channel.schema_id);
-  out.String(channel.topic);
-  out.String(channel.message_encoding);
-  out.Map(channel.metadata);
-  out.FinishRecord(record);
+  WriteChannelRecord(out, channel);
   if (Status s = Append(bytes); !s) return s.error();
   channels_.push_back(std::move(channel));
   return channels_.back().id;
@@ -212,22 +221,11 @@ std::vector<std::uint8_t> McapWriter::SummaryBytes(std::uint64_t summary_start,
     group_start = bytes.size();
   };
   for (const Schema& schema : schemas_) {
-    const std::size_t record = out.BeginRecord(Opcode::kSchema);
-    out.U16(schema.id);
-    out.String(schema.name);
-    out.String(schema.encoding);
-    out.String(schema.data);
-    out.FinishRecord(record);
+    WriteSchemaRecord(out, schema);
   }
   end_group(Opcode::kSchema);
   for (const Channel& channel : channels_) {
-    const std::size_t record = out.BeginRecord(Opcode::kChannel);
-    out.U16(channel.id);
-    out.U16(channel.schema_id);
-    out.String(channel.topic);
-    out.String(channel.message_encoding);
-    out.Map(channel.metadata);
-    out.FinishRecord(record);
+    WriteChannelRecord(out, channel);
   }
   end_group(Opcode::kChannel);
   {
