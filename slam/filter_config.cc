@@ -58,6 +58,7 @@ Status ValidateFilterConfig(const FilterConfig& c) {
       {"matcher.hessian_step_rad", m.hessian_step_rad, 0.0, 1.0, true},
       {"fusion_covariance_floor_m2", c.fusion_covariance_floor_m2, 0.0, 100.0, true},
       {"fusion_score_tolerance", c.fusion_score_tolerance, 0.0, 1.0, false},
+      {"fusion_factor_deadband", c.fusion_factor_deadband, 0.0, 0.95, false},
       {"worker_threads", static_cast<double>(c.worker_threads), 0, 64, false},
   };
   for (const auto& check : checks) {

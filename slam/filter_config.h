@@ -102,6 +102,13 @@ struct FilterConfig {
   // (docs/training/fusion-acceptance.md). At a = 0 the fusion step is skipped, so GMapping's
   // behaviour does not depend on τ.
   double fusion_score_tolerance = 0.03;
+  // The factor the fusion applies is a_f = max(0, (a − d)/(1 − d)) with d this dead band: a ≤ d
+  // fuses nothing (exactly GMapping), a = 1 stays 1. A sigmoid policy cannot output 0, and at
+  // small a the directional weight w = a/(a + (1 − a)·r) still pulls (slam/fusion.h). 0 (what
+  // ships): a as given. Measured, not shipped: d = 0.3 with the shipped agent fixes the landmark
+  // and junction scenes but loses the featureless corridor, whose hold rests on a ≈ 0.1–0.3 at
+  // r ≈ 0; an agent retrained with it loses both (docs/experiments/2026-12-22-factor-deadband.md).
+  double fusion_factor_deadband = 0.0;
   // The scan's log-likelihood enters the particle weights scaled by (1 − a): the fused pose
   // trusts the scan with information (1 − a)·Σ_z⁻¹ (the covariance-weighted form, Σ_c⁻¹ =
   // (1 − a)Σ_z⁻¹ + aΣ_u⁻¹), and a Gaussian likelihood with that information is the scan's

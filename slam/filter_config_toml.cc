@@ -111,6 +111,7 @@ Status ApplyFilterConfigToml(std::string_view toml_text, std::string_view source
   top.Bind("ogain", c.ogain);
   top.Bind("fusion_covariance_floor_m2", c.fusion_covariance_floor_m2);
   top.Bind("fusion_score_tolerance", c.fusion_score_tolerance);
+  top.Bind("fusion_factor_deadband", c.fusion_factor_deadband);
   top.Bind("temper_likelihood", c.temper_likelihood);
   top.Bind("worker_threads", c.worker_threads);
   top.Bind("keep_trajectory", c.keep_trajectory);
@@ -185,7 +186,8 @@ std::string FormatFilterConfigToml(const FilterConfig& c) {
       "[slam]\nparticles = {}\ndelta_m = {}\nmax_range_m = {}\nmax_urange_m = {}\n"
       "no_return_clears = {}\nlinear_update_m = {}\nangular_update_rad = {}\n"
       "temporal_update_s = {}\nresample_threshold = {}\nogain = {}\nfusion = \"{}\"\n"
-      "fusion_covariance_floor_m2 = {}\nfusion_score_tolerance = {}\ntemper_likelihood = {}\n"
+      "fusion_covariance_floor_m2 = {}\nfusion_score_tolerance = {}\nfusion_factor_deadband = {}\n"
+      "temper_likelihood = {}\n"
       "worker_threads = {}\nkeep_trajectory = {}\n"
       "\n[slam.motion]\nsrr = {}\nsrt = {}\nstr = {}\nstt = {}\n"
       "\n[slam.matcher]\nsigma = {}\nkernel_size = {}\nlstep_m = {}\nastep_rad = {}\n"
@@ -198,14 +200,14 @@ std::string FormatFilterConfigToml(const FilterConfig& c) {
       c.no_return_clears, Float(c.linear_update_m), Float(c.angular_update_rad),
       Float(c.temporal_update_s), Float(c.resample_threshold), Float(c.ogain),
       FusionModeName(c.fusion), Float(c.fusion_covariance_floor_m2),
-      Float(c.fusion_score_tolerance), c.temper_likelihood, c.worker_threads, c.keep_trajectory,
-      Float(c.motion.srr), Float(c.motion.srt), Float(c.motion.str), Float(c.motion.stt),
-      Float(m.sigma), m.kernel_size, Float(m.lstep_m), Float(m.astep_rad), m.iterations,
-      Float(m.lsigma), m.lskip, Float(m.minimum_score), Float(m.free_cell_ratio), m.free_cell_check,
-      m.compute_hessian, Float(m.hessian_step_m), Float(m.hessian_step_rad),
-      Float(b.one_per_cell_m), b.match_beams, b.coarse_stride, b.coarse_refinements,
-      b.likelihood_on_match_beams, b.thin_rays, Float(c.laser_mount.x_m), Float(c.laser_mount.y_m),
-      Float(c.laser_mount.yaw_rad));
+      Float(c.fusion_score_tolerance), Float(c.fusion_factor_deadband), c.temper_likelihood,
+      c.worker_threads, c.keep_trajectory, Float(c.motion.srr), Float(c.motion.srt),
+      Float(c.motion.str), Float(c.motion.stt), Float(m.sigma), m.kernel_size, Float(m.lstep_m),
+      Float(m.astep_rad), m.iterations, Float(m.lsigma), m.lskip, Float(m.minimum_score),
+      Float(m.free_cell_ratio), m.free_cell_check, m.compute_hessian, Float(m.hessian_step_m),
+      Float(m.hessian_step_rad), Float(b.one_per_cell_m), b.match_beams, b.coarse_stride,
+      b.coarse_refinements, b.likelihood_on_match_beams, b.thin_rays, Float(c.laser_mount.x_m),
+      Float(c.laser_mount.y_m), Float(c.laser_mount.yaw_rad));
 }
 
 Status LoadFilterConfigFile(const std::string& path, FilterConfig& config) {

@@ -151,9 +151,14 @@ UpdateOutcome ParticleFilter::Impl::Complete(double a) {
   UpdateOutcome out;
   out.degeneracy_factor = a;
   out.g_c = pending.g_z;
+  // The dead band (FilterConfig::fusion_factor_deadband, 0 = off): a ≤ d fuses nothing, a = 1
+  // stays 1.
+  const double d = config.fusion_factor_deadband;
+  const double a_f = d > 0.0 ? std::max(0.0, (a - d) / (1.0 - d)) : a;
+  out.fused_factor = a_f;
 
-  Fuse(a, out);
-  Weigh(a, out);
+  Fuse(a_f, out);
+  Weigh(a_f, out);
   // Selective resampling: only when Neff < threshold · N.
   const bool resample = out.neff < config.resample_threshold * static_cast<double>(n);
   if (resample) Resample();

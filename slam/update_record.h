@@ -43,7 +43,8 @@ struct UpdateRecord {
 };
 
 struct UpdateOutcome {
-  double degeneracy_factor = 0.0;                 // a as applied (clamped to [0, 1])
+  double degeneracy_factor = 0.0;  // a as given (clamped to [0, 1])
+  double fused_factor = 0.0;  // a_f, what the fusion applied (FilterConfig::fusion_factor_deadband)
   Eigen::Vector2d g_c = Eigen::Vector2d::Zero();  // centroid of the fused cloud p_c
   std::span<const Pose2D> chosen_poses;           // per particle, the better of p_z and p_c
   std::span<const double> fused_scores;           // per particle, the score of p_c (NaN when a = 0)

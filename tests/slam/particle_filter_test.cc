@@ -138,6 +138,44 @@ TEST(ParticleFilter, ZeroFactorIsExactlyOff) {
   for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].pose, b[i].pose);
 }
 
+// The dead band d: a ≤ d is exactly GMapping (the same trajectory as a = 0), a above it is
+// applied as (a − d)/(1 − d), so a = 1 stays 1 and the fusion the outcome reports is that factor.
+TEST(ParticleFilter, FactorDeadBandIsExactlyOffBelowItAndRescalesAbove) {
+  const Drive d = MakeDrive(40);
+  FilterConfig config = SmallConfig();
+  config.fusion_factor_deadband = 0.5;  // (0.75 − 0.5)/(1 − 0.5) = 0.5 exactly in binary
+  OffSource off;
+  struct Constant final : DegeneracySource {
+    explicit Constant(double value) : factor(value) {}
+    double FactorFor(const UpdateRecord&) override { return factor; }
+    std::string_view Name() const override { return "constant"; }
+    double factor;
+  } below(0.49);
+  const Trajectory reference = RunFilter(d, SmallConfig(), 3, off);
+  const Trajectory dead = RunFilter(d, config, 3, below);
+  ASSERT_EQ(reference.size(), dead.size());
+  for (std::size_t i = 0; i < dead.size(); ++i) EXPECT_EQ(reference[i].pose, dead[i].pose);
+
+  ParticleFilter banded(config, 5);
+  ParticleFilter plain(SmallConfig(), 5);
+  int updates = 0;
+  for (std::size_t i = 0; i < d.scans.size(); ++i) {
+    const bool triggered = banded.AddReading(d.scans[i], d.odometry[i]);
+    ASSERT_EQ(triggered, plain.AddReading(d.scans[i], d.odometry[i]));
+    if (!triggered) continue;
+    const UpdateOutcome a = banded.CompleteUpdate(0.75);
+    const UpdateOutcome b = plain.CompleteUpdate(0.5);
+    EXPECT_EQ(a.degeneracy_factor, 0.75);
+    EXPECT_EQ(a.fused_factor, 0.5);
+    ASSERT_EQ(a.chosen_poses.size(), b.chosen_poses.size());
+    for (std::size_t k = 0; k < a.chosen_poses.size(); ++k) {
+      EXPECT_EQ(a.chosen_poses[k], b.chosen_poses[k]);
+    }
+    ++updates;
+  }
+  EXPECT_GT(updates, 3);
+}
+
 TEST(ParticleFilter, FullFactorTakesOnlyTheFusedOrTheMatchedPose) {
   const Drive d = MakeDrive(30);
   FilterConfig config = SmallConfig();
