@@ -1,5 +1,5 @@
-// The native rows of the fault matrix (docs/daemon/testing.md "Fault matrix"): clients that never read
-// or flood commands, odometer faults, CAN bursts at bus speed, a disk that fills during saves,
+// The native rows of the fault matrix (docs/daemon/testing.md "Fault matrix"): clients that never
+// read or flood commands, odometer faults, CAN bursts at bus speed, a disk that fills during saves,
 // SIGTERM under load. Each forks the daemon on a tiny replay and prints one "fault-matrix:" line
 // (what happened, what was lost, how long until the pose was good again) that the README quotes.
 // The kernel's rows (USB lidar unplugged, CAN link down, clock step) run on the emulated board.
