@@ -1,4 +1,4 @@
-// The I/O thread's map saves (daemon/README.md, "Maps"): the periodic save of the run (map
+// The I/O thread's map saves (daemon/README.md, "Map saves"): the periodic save of the run (map
 // generation, trajectory, resume state) and the control socket's `save-map PATH` requests, both
 // answered from the SLAM thread's snapshots and written on the disk thread, with the counters
 // the status line reports. Requests are refused (with a one-line reason) above a rate, above a

@@ -1,5 +1,5 @@
-// The I/O thread's pose stream (daemon/README.md, "Pose stream"): a scan pose each time the
-// SLAM thread publishes a new one, an odometry pose at [output] odometry_pose_rate_hz (the
+// The I/O thread's pose stream (docs/daemon/control-socket.md, `subscribe`): a scan pose each time
+// the SLAM thread publishes a new one, an odometry pose at [output] odometry_pose_rate_hz (the
 // latest scan pose carried forward by the odometry since its stamp), and the `pose` reply.
 // It numbers and remembers the messages; the caller sends them (control socket, live view).
 #pragma once
